@@ -1,0 +1,57 @@
+# synchrofem — every target sets itself up from nothing (python3 with venv is all it needs).
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+SF     := $(VENV)/bin/synchrofem
+STAMP  := $(VENV)/.installed-stamp
+
+# Studies that `make study` runs (each is studies/<name>.toml; results in results/<name>/).
+STUDIES := analytic shift
+
+.PHONY: setup test study study-analytic study-shift study-modal study-mbd study-doe-analytic \
+        bench figures meshes assumptions clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[dev]'
+	@touch $@
+
+test: setup
+	$(PY) -m pytest -q
+
+study: setup
+	@for s in $(STUDIES); do echo "== study $$s"; $(SF) study studies/$$s.toml || exit $$?; done
+	$(SF) figures
+
+study-analytic: setup
+	$(SF) study studies/analytic.toml
+
+study-shift: setup
+	$(SF) study studies/shift.toml
+
+study-modal: setup
+	$(SF) study studies/modal.toml
+
+study-mbd: setup
+	$(SF) study studies/mbd.toml
+
+study-doe-analytic: setup
+	$(SF) study studies/doe_analytic.toml
+
+bench: setup
+	$(PY) -m synchrofem.bench
+
+figures: setup
+	$(SF) figures
+
+meshes: setup
+	$(SF) mesh-defaults
+
+assumptions: setup
+	$(SF) assumptions --markdown > docs/assumptions.md
+
+clean:
+	rm -rf results .pytest_cache

@@ -1,0 +1,3 @@
+from synchrofem.cli import main
+
+raise SystemExit(main())
