@@ -1,0 +1,54 @@
+"""``synchrofem sync-time``: the analytical synchronization-time model (eqs 3.1-3.25)."""
+
+from __future__ import annotations
+
+import math
+
+from synchrofem.store import to_json
+
+
+def _run(args) -> int:
+    from synchrofem.synctime import evaluate
+
+    kw = dict(mu=args.mu, force_N=args.force_N, ramp_s=args.ramp_s,
+              inertia_kgm2=args.inertia_kgm2, delta_omega_rpm=args.delta_omega_rpm,
+              drag_Nm=args.drag_Nm, initial_force_N=args.initial_force_N,
+              half_angle_rad=None if args.alpha_deg is None else math.radians(args.alpha_deg))
+    r = evaluate(args.synchronizer, **kw)
+    out = {"synchronizer": args.synchronizer, "sync_time_s": r.sync_time_s,
+           "limit_time_s": r.limit_time_s, "regime": r.regime,
+           "friction_energy_J": r.friction_energy_J, "contact_pressure_Pa": r.contact_pressure_Pa,
+           "max_cone_torque_Nm": r.max_torque_Nm, "inputs": r.inputs}
+    if args.json:
+        print(to_json(out))
+    else:
+        print(f"{args.synchronizer}: t_s = {r.sync_time_s:.4f} s ({r.regime.replace('_', ' ')}), "
+              f"t_lim = {r.limit_time_s:.4f} s, friction energy = {r.friction_energy_J:.1f} J, "
+              f"cone torque = {r.max_torque_Nm:.2f} N*m, "
+              f"contact pressure = {r.contact_pressure_Pa / 1e6:.2f} MPa")
+    return 0
+
+
+def add_condition_options(p) -> None:
+    """Options overriding the Table 3.1 conditions (shared with ``synchrofem shift``)."""
+    p.add_argument("--synchronizer", default="SC-74", help="SC-74 | DC-170 | TC-100")
+    p.add_argument("--mu", type=float, help="cone friction coefficient (> 0)")
+    p.add_argument("--force-N", dest="force_N", type=float, help="peak fork force, N (> 0)")
+    p.add_argument("--ramp-s", dest="ramp_s", type=float, help="force ramp time, s (>= 0)")
+    p.add_argument("--inertia-kgm2", dest="inertia_kgm2", type=float,
+                   help="applied inertia, kg*m^2 (> 0)")
+    p.add_argument("--delta-omega-rpm", dest="delta_omega_rpm", type=float,
+                   help="speed difference to synchronize, rpm (> 0)")
+    p.add_argument("--drag-Nm", dest="drag_Nm", type=float,
+                   help="drag torque, N*m (positive opposes synchronization)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sync-time", help="analytical synchronization time (ramped force)")
+    add_condition_options(p)
+    p.add_argument("--initial-force-N", dest="initial_force_N", type=float,
+                   help="fork force at t = 0, N (default: catalog, 0)")
+    p.add_argument("--alpha-deg", dest="alpha_deg", type=float,
+                   help="cone half-angle, deg (default: catalog)")
+    p.set_defaults(func=_run)

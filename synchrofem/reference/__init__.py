@@ -1,0 +1,24 @@
+"""Reference data: clean CSV copies of the thesis's tables (see README.md in this folder for
+units, reconstructions and gaps). These are the numbers synchrofem is compared against."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+FOLDER = Path(__file__).parent
+
+
+def path(name: str) -> Path:
+    """Path of a reference CSV, e.g. ``path("table_4_2_doe_sc74.csv")``."""
+    p = FOLDER / name
+    if not p.exists():
+        known = sorted(q.name for q in FOLDER.glob("*.csv"))
+        raise FileNotFoundError(f"no reference table {name!r}; known: {known}")
+    return p
+
+
+def rows(name: str) -> list[dict[str, str]]:
+    """The rows of a reference CSV as dicts of strings."""
+    with path(name).open(newline="") as f:
+        return list(csv.DictReader(f))

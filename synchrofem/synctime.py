@@ -1,0 +1,193 @@
+"""Analytical synchronization-time model with a ramped shift force (thesis eqs 3.1-3.25).
+
+Model, derived from the balance of the slip speed (the extracted eqs 3.3-3.25 contain typos;
+see docs/analytic.md for the correspondence)::
+
+    I dOmega/dt = -(M(t) - T_d),      Omega(0) = Omega_0 > 0,
+    M(t) = M_0 + (M_max - M_0) min(t / T, 1),
+
+where Omega is the speed difference to synchronize, I the inertia being synchronized, M the cone
+friction torque (M_max at the peak fork force, M_0 at t = 0) and T the ramp time. Sign
+convention: the drag torque T_d > 0 **opposes** synchronization (it feeds slip, as the thesis's
+"negative effect" of drag); T_d < 0 assists it.
+
+Integrating, with L = I Omega_0, a = (M_max - M_0) / (2T), b = M_0 - T_d:
+
+* synchronization during the ramp (t_s <= T): a t_s^2 + b t_s - L = 0, taken in the
+  cancellation-free form t_s = 2L / (b + sqrt(b^2 + 4 a L)) (thesis eq. 3.18 at T_d = 0; eq. 3.19
+  when also M_0 = 0; eq. 3.17 when M_0 = M_max);
+* synchronization after the ramp: the angular impulse delivered by the end of the ramp is
+  H_T = T ((M_0 + M_max)/2 - T_d), so t_s = T + (L - H_T) / (M_max - T_d) (eq. 3.25 at T_d = 0);
+* the limit time (thesis eq. 3.20): the ramp time at which synchronization ends exactly at the
+  end of the ramp, t_lim = 2L / (M_0 + M_max - 2 T_d). t_s <= T exactly when T >= t_lim, and both
+  branches give t_s = T there (continuity).
+
+If the net torque never becomes positive enough (M_max <= T_d after the ramp), the slip never
+reaches zero and t_s = inf.
+
+Friction energy E_f = int_0^t_s M(t) Omega(t) dt (exact: 2-point Gauss on each polynomial piece);
+the energy balance is E_f = I Omega_0^2 / 2 + int_0^t_s T_d Omega dt.
+Contact pressure: mean pressure on the most loaded face at the largest force reached before
+synchronization, p = F / (sin(alpha) 2 pi R_min b).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from synchrofem import catalog
+from synchrofem.design import check_self_locking, cone_torque
+from synchrofem.errors import (require_nonnegative, require_positive, require_range, warn)
+from synchrofem.units import RPM_TO_RAD_S
+
+_G = 0.5 / np.sqrt(3.0)  # 2-point Gauss-Legendre nodes on [0, 1]: 0.5 -+ _G
+
+
+def _arrays(*xs):
+    return np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in xs))
+
+
+def limit_time(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, initial_torque_Nm=0.0,
+               drag_torque_Nm=0.0):
+    """Ramp time for which synchronization ends exactly at the end of the ramp (eq. 3.20)."""
+    L = np.asarray(inertia_kg_m2, dtype=float) * delta_omega_rad_s
+    denom = np.asarray(initial_torque_Nm, dtype=float) + max_torque_Nm - 2.0 * np.asarray(
+        drag_torque_Nm, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return np.where(denom > 0, 2.0 * L / np.where(denom > 0, denom, 1.0), np.inf)
+
+
+def sync_time(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+              initial_torque_Nm=0.0, drag_torque_Nm=0.0):
+    """Synchronization time (s) of the ramped-torque model; ``inf`` where it never synchronizes.
+
+    Pure, vectorized: every argument broadcasts.
+    """
+    I, W, Mm, T, M0, Td = _arrays(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+                                  initial_torque_Nm, drag_torque_Nm)
+    L = I * W
+    b = M0 - Td
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # during the ramp (T > 0 only)
+        a = np.where(T > 0, (Mm - M0) / (2.0 * np.where(T > 0, T, 1.0)), 0.0)
+        disc = b * b + 4.0 * a * L
+        den = b + np.sqrt(np.maximum(disc, 0.0))
+        t1 = np.where((disc >= 0) & (den > 0), 2.0 * L / np.where(den > 0, den, 1.0), np.inf)
+        # synchronization ends within the ramp exactly when T >= t_lim (no overflow for tiny T)
+        in_ramp = (T > 0) & (T >= limit_time(I, W, Mm, M0, Td))
+        # after the ramp
+        net = Mm - Td
+        H_T = T * (0.5 * (M0 + Mm) - Td)
+        t2 = np.where(net > 0, T + (L - H_T) / np.where(net > 0, net, 1.0), np.inf)
+    t = np.where(in_ramp, t1, t2)
+    return t if t.ndim else float(t)
+
+
+def _omega(t, L_over_I, I, M0, Mm, T, Td):
+    """Slip speed Omega(t) of the model (t may exceed T)."""
+    tr = np.minimum(t, T)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ramp_term = np.where(T > 0, (Mm - M0) * tr * tr / (2.0 * np.where(T > 0, T, 1.0)), 0.0)
+    impulse = (M0 - Td) * tr + ramp_term + (Mm - Td) * np.maximum(t - T, 0.0)
+    return L_over_I - impulse / I
+
+
+def _torque(t, M0, Mm, T):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        frac = np.where(T > 0, np.minimum(t / np.where(T > 0, T, 1.0), 1.0), 1.0)
+    return M0 + (Mm - M0) * frac
+
+
+def friction_energy(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+                    initial_torque_Nm=0.0, drag_torque_Nm=0.0, sync_time_s=None):
+    """Energy dissipated by cone friction until synchronization, int M(t) Omega(t) dt (J)."""
+    I, W, Mm, T, M0, Td = _arrays(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+                                  initial_torque_Nm, drag_torque_Nm)
+    ts = sync_time(I, W, Mm, T, M0, Td) if sync_time_s is None else np.asarray(sync_time_s)
+    ts = np.broadcast_to(ts, I.shape)
+    finite = np.isfinite(ts)
+    tsf = np.where(finite, ts, 0.0)
+    e = np.zeros_like(I)
+    for lo, hi in ((np.zeros_like(tsf), np.minimum(tsf, T)), (np.minimum(tsf, T), tsf)):
+        h = hi - lo
+        for node in (0.5 - _G, 0.5 + _G):
+            t = lo + node * h
+            e = e + 0.5 * h * _torque(t, M0, Mm, T) * _omega(t, W, I, M0, Mm, T, Td)
+    e = np.where(finite, e, np.inf)
+    return e if e.ndim else float(e)
+
+
+@dataclass(frozen=True)
+class SyncTimeResult:
+    """Result of :func:`evaluate` (arrays where the inputs were arrays)."""
+
+    sync_time_s: np.ndarray | float
+    limit_time_s: np.ndarray | float
+    friction_energy_J: np.ndarray | float
+    contact_pressure_Pa: np.ndarray | float
+    regime: np.ndarray | str  # "during_ramp" | "after_ramp" | "never"
+    max_torque_Nm: np.ndarray | float
+    inputs: dict = field(default_factory=dict)
+
+
+def evaluate(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
+             inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, half_angle_rad=None,
+             initial_force_N=None) -> SyncTimeResult:
+    """The analytical model for one synchronizer of the catalog.
+
+    Any input not given comes from the catalog (Table 3.1 conditions, assumed cone half-angle,
+    face width, drag torque and initial force). Inputs broadcast as numpy arrays.
+    """
+    syn = catalog.load(synchronizer)
+    tc = syn.test
+    mu = tc.friction_coefficient if mu is None else mu
+    force_N = tc.applied_force_N if force_N is None else force_N
+    ramp_s = tc.ramp_time_s if ramp_s is None else ramp_s
+    inertia_kgm2 = tc.applied_inertia_kg_m2 if inertia_kgm2 is None else inertia_kgm2
+    delta_omega_rpm = tc.delta_omega_rpm if delta_omega_rpm is None else delta_omega_rpm
+    drag_Nm = syn.a("drag_torque") if drag_Nm is None else drag_Nm
+    half_angle_rad = syn.a("cone_half_angle") if half_angle_rad is None else half_angle_rad
+    initial_force_N = syn.a("initial_force") if initial_force_N is None else initial_force_N
+
+    require_positive("mu", mu)
+    require_positive("force_N", force_N, "N")
+    require_nonnegative("ramp_s", ramp_s, "s")
+    require_positive("inertia_kgm2", inertia_kgm2, "kg*m^2")
+    require_positive("delta_omega_rpm", delta_omega_rpm, "rpm")
+    require_range("half_angle_rad", half_angle_rad, 0.0, np.pi / 2, "rad", low_open=True,
+                  high_open=True)
+    require_nonnegative("initial_force_N", initial_force_N, "N")
+    check_self_locking(mu, half_angle_rad)
+
+    radii = np.array([c.mean_radius_m for c in syn.cones])
+    width = syn.a("cone_face_width")
+    W = np.asarray(delta_omega_rpm, dtype=float) * RPM_TO_RAD_S
+    Mm = cone_torque(force_N, mu, radii, half_angle_rad)
+    M0 = cone_torque(initial_force_N, mu, radii, half_angle_rad)
+    ts = sync_time(inertia_kgm2, W, Mm, ramp_s, M0, drag_Nm)
+    tl = limit_time(inertia_kgm2, W, Mm, M0, drag_Nm)
+    ef = friction_energy(inertia_kgm2, W, Mm, ramp_s, M0, drag_Nm, sync_time_s=ts)
+    ts_a, T_a = np.broadcast_arrays(np.asarray(ts, dtype=float), np.asarray(ramp_s, dtype=float))
+    regime = np.where(~np.isfinite(ts_a), "never",
+                      np.where(ts_a <= T_a, "during_ramp", "after_ramp"))
+    if np.any(regime == "never"):
+        warn("the slip never reaches zero: drag torque >= cone torque at the peak force "
+             f"(drag_Nm = {float(np.max(drag_Nm)):g}, cone torque = {float(np.min(Mm)):.4g} N*m)")
+    # force reached when synchronization ends
+    F0, Fm = np.asarray(initial_force_N, dtype=float), np.asarray(force_N, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        frac = np.where(T_a > 0, np.minimum(np.where(np.isfinite(ts_a), ts_a, T_a)
+                                             / np.where(T_a > 0, T_a, 1.0), 1.0), 1.0)
+    F_end = F0 + (Fm - F0) * frac
+    p = F_end / (np.sin(half_angle_rad) * 2.0 * np.pi * radii.min() * width)
+    squeeze = (lambda x: x.item() if np.ndim(x) == 0 else x)
+    return SyncTimeResult(
+        sync_time_s=ts, limit_time_s=squeeze(np.asarray(tl)), friction_energy_J=ef,
+        contact_pressure_Pa=squeeze(np.asarray(p)), regime=squeeze(regime),
+        max_torque_Nm=squeeze(np.asarray(Mm)),
+        inputs=dict(synchronizer=synchronizer, mu=mu, force_N=force_N, ramp_s=ramp_s,
+                    inertia_kgm2=inertia_kgm2, delta_omega_rpm=delta_omega_rpm, drag_Nm=drag_Nm,
+                    half_angle_rad=half_angle_rad, initial_force_N=initial_force_N,
+                    mean_radii_m=radii.tolist(), face_width_m=width))
