@@ -10,8 +10,10 @@ Derivations (the extracted thesis text garbles some of these):
   as in the thesis's eq. for T_C). The friction torque of one face of mean radius R is
   mu N R = mu F R / sin(alpha). In a multi-cone synchronizer every friction face carries the same
   axial force, so the torques add: T_C = mu F sum(R_i) / sin(alpha).
-  The thesis's eq. 3.44 adds the finite-width correction (1 + (b/R)^2 sin^2(alpha) / 3) for the
-  uniform-pressure face of axial width b; it is available as ``face_width_m``.
+  For a face of finite length w along the generatrix under uniform pressure, the radius varies
+  as R + s sin(alpha), and integrating mu p r dA gives the factor (1 + (w/R)^2 sin^2(alpha)/12);
+  the thesis's eq. 3.44 writes it (1 + (b/R)^2 sin^2(alpha)/3) with b = w/2 the half-length.
+  It is available through ``face_width_m`` (= w) and changes the torque by < 1e-4 here.
 * **Index torque.** The sleeve pushes the blocker chamfer (face at angle beta from the shaft axis,
   roof angle 2 beta) with axial force F. The normal force on the chamfer has axial component
   N (sin beta + mu_b cos beta) = F while sliding, and the tangential force it leaves is
@@ -35,7 +37,8 @@ def cone_torque(force_N, mu, mean_radii_m, half_angle_rad, face_width_m=None):
     """Friction torque of one or more friction cones under axial force ``force_N``.
 
     ``mean_radii_m`` is a scalar or a sequence (summed over its last axis: one radius per
-    friction face). ``face_width_m`` adds the uniform-pressure width correction.
+    friction face). ``face_width_m`` (face length along the generatrix) adds the
+    uniform-pressure width correction 1 + (w/R)^2 sin^2(alpha)/12.
     """
     require_range("half_angle_rad", half_angle_rad, 0.0, np.pi / 2, "rad", low_open=True,
                   high_open=True)
@@ -44,7 +47,7 @@ def cone_torque(force_N, mu, mean_radii_m, half_angle_rad, face_width_m=None):
     if face_width_m is None:
         r_sum = radii.sum(axis=-1) if radii.ndim else radii
     else:
-        corr = 1.0 + (np.asarray(face_width_m) / radii) ** 2 * sin_a ** 2 / 3.0
+        corr = 1.0 + (np.asarray(face_width_m) / radii) ** 2 * sin_a ** 2 / 12.0
         r_sum = (radii * corr).sum(axis=-1) if radii.ndim else radii * corr
     return mu * np.asarray(force_N, dtype=float) * r_sum / sin_a
 

@@ -18,8 +18,13 @@ def test_cone_torque_closed_form_and_sum_over_cones():
     # width correction of eq. 3.44 -> 1 as b -> 0, and > 1 otherwise
     assert design.cone_torque(1000, 0.1, 0.037, a, face_width_m=1e-9) == pytest.approx(
         design.cone_torque(1000, 0.1, 0.037, a), rel=1e-12)
-    assert design.cone_torque(1000, 0.1, 0.037, a, face_width_m=0.01) > design.cone_torque(
-        1000, 0.1, 0.037, a)
+    # uniform pressure on a face of generatrix length w: int r^2 ds / (R int ds) = 1 + (w sin a / R)^2 / 12
+    w, R = 0.01, 0.037
+    s = np.linspace(-w / 2, w / 2, 20001)
+    r = R + s * math.sin(a)
+    factor = np.trapezoid(r ** 2, s) / (R * np.trapezoid(r, s))
+    assert design.cone_torque(1000, 0.1, R, a, face_width_m=w) == pytest.approx(
+        design.cone_torque(1000, 0.1, R, a) * factor, rel=1e-9)
 
 
 def test_index_torque_from_force_balance():

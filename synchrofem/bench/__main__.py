@@ -25,8 +25,9 @@ def main(argv: list[str]) -> int:
             print(f"  {r['name']}: {r['value']:.4g} {r['unit']}  (goal {r.get('goal', '-')})"
                   f"  [{r.get('command', '')}]", flush=True)
         print(f"  ({time.perf_counter() - t0:.1f} s)")
-    atomic_write_json("results/bench.json", rows)
-    print("figures saved to results/bench.json")
+    out = "results/bench.json" if not wanted else f"results/bench-{'-'.join(sorted(wanted))}.json"
+    atomic_write_json(out, rows)
+    print(f"figures saved to {out}")
     return 0
 
 

@@ -223,6 +223,13 @@ _ASSUMPTION_BOUNDS = {  # SI
     "stribeck_s1": (0.0, 1.0),
     "stribeck_s2": (0.0, 1.0),
     "initial_force": (0.0, 1e5),
+    "strut_ring_gap": (0.0, 0.01),
+    "sleeve_ring_chamfer_gap": (1e-4, 0.02),
+    "blocker_chamfer_depth": (0.0, 0.005),
+    "ring_to_dog_travel": (0.0, 0.02),
+    "dog_chamfer_depth": (0.0, 0.005),
+    "dog_index_direction": (-1, 1),
+    "dog_engagement_depth": (0.0, 0.02),
 }
 
 

@@ -1,0 +1,37 @@
+"""DOE engine benchmark: the thesis's 52-run, 6-factor central composite data (Table 4.2 with
+8 centre replicates), quadratic model, Box-Cox search and every statistic (ANOVA, coefficients
+with CI and VIF, PRESS, fit summary, equation in actual units). Goal <= 1 s."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from synchrofem.doe.analysis import analyze
+from synchrofem.doe.table import read_table
+
+FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kg_m2", "Td_Nm"]
+
+
+def _data_path() -> Path:
+    from synchrofem import reference
+
+    return reference.path("table_4_2_doe_sc74.csv")
+
+
+def one_analysis(table) -> dict:
+    a = analyze(table, FACTORS, "Cp_MPa", transform="boxcox", model="quadratic",
+                center_replicates=8)
+    return a.to_dict()  # forces every lazy statistic
+
+
+def run() -> list[dict]:
+    table = read_table(_data_path())
+    one_analysis(table)  # warm-up (imports, caches)
+    reps = 5
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        one_analysis(table)
+    dt = (time.perf_counter() - t0) / reps
+    return [{"name": "doe 52-run 6-factor quadratic + Box-Cox + all statistics", "value": dt,
+             "unit": "s", "goal": "<= 1 s", "command": "python -m synchrofem.bench doe"}]

@@ -1,0 +1,52 @@
+"""``synchrofem shift``: the five-phase multibody shift model (thesis 3.3.2)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from synchrofem.store import to_json
+
+
+def _run(args) -> int:
+    from synchrofem.errors import require_positive
+    from synchrofem.shift import from_catalog, simulate
+    from synchrofem.shift.plot import save_figure
+    from synchrofem.store import atomic_write_json, atomic_write_text
+
+    for name in ("mu", "force_N", "inertia_kgm2", "delta_omega_rpm"):
+        if getattr(args, name) is not None:
+            require_positive(name, getattr(args, name))
+    p = from_catalog(args.synchronizer, mu=args.mu, force_N=args.force_N, ramp_s=args.ramp_s,
+                     inertia_kgm2=args.inertia_kgm2, delta_omega_rpm=args.delta_omega_rpm,
+                     drag_Nm=args.drag_Nm, stribeck=args.stribeck)
+    r = simulate(p)
+    out = Path(args.out)
+    stem = f"shift_{args.synchronizer}"
+    csv_path = atomic_write_text(out / f"{stem}.csv", r.to_csv())
+    summary = r.summary()
+    summary["files"] = {"csv": str(csv_path), "png": str(out / f"{stem}.png"),
+                        "summary": str(out / f"{stem}.json")}
+    atomic_write_json(out / f"{stem}.json", summary)
+    title = (f"{args.synchronizer}: five-phase model, t_s = {r.sync_time_s:.3f} s"
+             + (" (Stribeck)" if args.stribeck else ""))
+    save_figure(r.series, out / f"{stem}.png", title)
+    if args.json:
+        print(to_json(summary))
+    else:
+        print(f"{args.synchronizer}: sync_time_s = {r.sync_time_s:.4f} s, status {r.status}, "
+              f"friction energy {summary['friction_energy_J']:.1f} J")
+        print("phases: " + ", ".join(f"{q['phase']}: {q['start_s']:.4f}-{q['end_s']:.4f} s"
+                                     for q in summary["phases"]))
+        print(f"wrote {csv_path}, {out / (stem + '.png')}, {out / (stem + '.json')}")
+    return 0
+
+
+def register(sub) -> None:
+    from synchrofem.cli.sync_time import add_condition_options
+
+    p = sub.add_parser("shift", help="five-phase multibody shift model (CSV + PNG + summary)")
+    add_condition_options(p)
+    p.add_argument("--out", required=True, help="output folder for CSV, PNG and JSON")
+    p.add_argument("--stribeck", action="store_true",
+                   help="Stribeck-type cone friction (eqs 3.45-3.46) instead of Coulomb")
+    p.set_defaults(func=_run)

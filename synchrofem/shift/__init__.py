@@ -1,0 +1,18 @@
+"""Five-phase multibody shift model (thesis 3.3.2, eqs 3.26-3.54, re-derived: docs/shift.md).
+
+>>> from synchrofem.shift import from_catalog, simulate
+>>> r = simulate(from_catalog("SC-74"))
+>>> r.sync_time_s, r.phases            # doctest: +SKIP
+"""
+
+from synchrofem.shift.bodies import ShiftParameters, from_catalog
+from synchrofem.shift.solve import SERIES_COLUMNS, ShiftResult, simulate
+
+
+def run(synchronizer: str = "SC-74", **overrides) -> ShiftResult:
+    """``simulate(from_catalog(synchronizer, **overrides))``."""
+    return simulate(from_catalog(synchronizer, **overrides))
+
+
+__all__ = ["ShiftParameters", "ShiftResult", "SERIES_COLUMNS", "from_catalog", "run",
+           "simulate"]

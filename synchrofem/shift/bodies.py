@@ -1,0 +1,217 @@
+"""Parameters of the five-phase shift model, in SI, built from the catalog.
+
+The rig of thesis 3.2 is modelled as (docs/shift.md, "Bodies"):
+
+* **input side** (hub C5, sleeve C2, struts C4): driven by a speed-controlled motor at the
+  Table 3.1 input speed, so its speed is prescribed (constant);
+* **output side**: the applied inertia of Table 3.1 plus the clutch body ring C1 (its polar
+  inertia from Table 3.3); the synchronizer ring(s) C3 join it while they stick to its cone
+  after synchronization (phase 4);
+* axial degrees of freedom: sleeve x2, struts x4 (all struts move together), ring(s) x3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from synchrofem import catalog
+from synchrofem.errors import InputError, require_nonnegative, require_positive, require_range
+from synchrofem.units import RPM_TO_RAD_S
+
+
+@dataclass(frozen=True)
+class ShiftParameters:
+    """Everything the phase model needs (SI). Build it with :func:`from_catalog`."""
+
+    synchronizer: str
+    # cones and friction
+    mean_radii_m: tuple[float, ...]
+    half_angle_rad: float
+    half_width_m: float            # b: half of the friction face length (thesis eq. 3.34)
+    mu: float                      # cone friction (mu_solid of the Stribeck law)
+    stribeck: bool
+    mu_viscous_ratio: float        # mu_v / mu_solid
+    stribeck_s1: float
+    stribeck_s2: float
+    # fork force ramp
+    initial_force_N: float
+    force_N: float
+    ramp_s: float
+    # rotation
+    input_speed_rad_s: float
+    delta_omega_rad_s: float       # initial slip: output speed - input speed
+    applied_inertia_kg_m2: float
+    clutch_body_inertia_kg_m2: float
+    ring_inertia_kg_m2: float
+    drag_Nm: float                 # > 0 opposes synchronization (as synchrofem.synctime)
+    # axial masses
+    sleeve_mass_kg: float
+    struts_mass_kg: float          # all struts together
+    ring_mass_kg: float            # all rings together
+    n_struts: int
+    # detent
+    detent: bool
+    detent_ramp_angle_rad: float
+    detent_mu: float
+    spring_stiffness_N_m: float
+    spring_preload_N: float
+    groove_depth_m: float
+    # oil film
+    oil_film: bool
+    oil_viscosity_Pa_s: float
+    film_squeeze_start_m: float    # h1
+    film_min_m: float              # h_min
+    n_grooves: int
+    groove_half_width_m: float
+    # blocker and dog chamfers
+    chamfer_angle_rad: float
+    chamfer_mu: float
+    pitch_radius_m: float
+    # axial geometry
+    strut_ring_gap_m: float
+    sleeve_ring_chamfer_gap_m: float
+    cone_axial_gap_m: float
+    blocker_chamfer_depth_m: float
+    ring_to_dog_travel_m: float
+    dog_chamfer_depth_m: float
+    dog_index_direction: int
+    dog_engagement_depth_m: float
+    # numerics
+    t_max_s: float = 5.0
+
+    # -- derived ---------------------------------------------------------------------------
+    @property
+    def output_inertia_kg_m2(self) -> float:
+        """Inertia synchronized by the cone: applied inertia + clutch body ring."""
+        return self.applied_inertia_kg_m2 + self.clutch_body_inertia_kg_m2
+
+    @property
+    def ring_seat_travel_m(self) -> float:
+        """Axial ring travel from rest to solid cone contact (film thickness h_min)."""
+        return self.cone_axial_gap_m + (self.film_squeeze_start_m - self.film_min_m) / math.sin(
+            self.half_angle_rad)
+
+    @property
+    def detent_ramp_travel_m(self) -> float:
+        """Sleeve travel relative to the struts until the ball has left its groove."""
+        return self.groove_depth_m / math.tan(self.detent_ramp_angle_rad)
+
+    def with_(self, **changes) -> "ShiftParameters":
+        """A copy with some fields changed, validated again."""
+        return validate(replace(self, **changes))
+
+
+def validate(p: ShiftParameters) -> ShiftParameters:
+    """Raise :class:`InputError` naming the first bad field."""
+    require_positive("mu", p.mu)
+    require_positive("force_N", p.force_N, "N")
+    require_nonnegative("initial_force_N", p.initial_force_N, "N")
+    if p.initial_force_N > p.force_N:
+        raise InputError("initial_force_N", f"must be <= force_N ({p.force_N:g} N), "
+                         f"got {p.initial_force_N:g}")
+    require_nonnegative("ramp_s", p.ramp_s, "s")
+    require_positive("inertia_kgm2", p.applied_inertia_kg_m2, "kg*m^2")
+    require_positive("delta_omega_rpm", p.delta_omega_rad_s)
+    require_range("half_angle_rad", p.half_angle_rad, 0.0, math.pi / 2, "rad", low_open=True,
+                  high_open=True)
+    require_range("chamfer_angle_rad", p.chamfer_angle_rad, 0.0, math.pi / 2, "rad",
+                  low_open=True, high_open=True)
+    if p.chamfer_mu * math.tan(p.chamfer_angle_rad) >= 1.0:
+        raise InputError("chamfer_mu", "mu_b * tan(beta) must be < 1 (chamfer self-locks)")
+    if p.detent and p.detent_mu * math.tan(p.detent_ramp_angle_rad) >= 1.0:
+        raise InputError("detent_mu", "mu * tan(theta) must be < 1 (detent self-locks)")
+    if not np.isfinite(p.drag_Nm):
+        raise InputError("drag_Nm", f"must be finite, got {p.drag_Nm!r}")
+    for name in ("sleeve_mass_kg", "ring_mass_kg", "pitch_radius_m", "half_width_m",
+                 "oil_viscosity_Pa_s", "film_min_m", "t_max_s"):
+        require_positive(name, getattr(p, name))
+    for name in ("strut_ring_gap_m", "cone_axial_gap_m", "blocker_chamfer_depth_m",
+                 "ring_to_dog_travel_m", "dog_chamfer_depth_m", "dog_engagement_depth_m",
+                 "struts_mass_kg"):
+        require_nonnegative(name, getattr(p, name))
+    if p.film_squeeze_start_m < p.film_min_m:
+        raise InputError("film_squeeze_start_m", f"must be >= film_min_m ({p.film_min_m:g} m)")
+    if p.dog_index_direction not in (-1, 1):
+        raise InputError("dog_index_direction", f"must be -1 or +1, got {p.dog_index_direction}")
+    if p.stribeck and not p.stribeck_s2 > p.stribeck_s1:
+        raise InputError("stribeck_s2", f"must be > stribeck_s1 ({p.stribeck_s1:g})")
+    need = p.strut_ring_gap_m + (p.detent_ramp_travel_m if p.detent else 0.0)
+    if p.sleeve_ring_chamfer_gap_m <= need:
+        raise InputError("sleeve_ring_chamfer_gap_m",
+                         f"must be > strut_ring_gap + detent ramp travel = {need * 1e3:.3g} mm "
+                         f"(the ball must leave its groove before the chamfers meet), got "
+                         f"{p.sleeve_ring_chamfer_gap_m * 1e3:.3g} mm")
+    return p
+
+
+def from_catalog(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
+                 inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, initial_force_N=None,
+                 half_angle_rad=None, stribeck: bool = False, oil_film: bool = True,
+                 detent: bool = True, **fields) -> ShiftParameters:
+    """Parameters of one catalog synchronizer at its Table 3.1 conditions.
+
+    The keyword overrides mirror :func:`synchrofem.synctime.evaluate`; ``oil_film=False``
+    removes the squeeze film and the viscous torque, ``detent=False`` the strut detents
+    (no spring, the struts stay behind), ``fields`` set any other :class:`ShiftParameters`
+    field.
+    """
+    syn = catalog.load(synchronizer)
+    tc = syn.test
+    a = syn.a
+    pick = (lambda v, d: d if v is None else v)
+    rings = [q for q in syn.parts if q.key.startswith("ring")]
+    p = ShiftParameters(
+        synchronizer=synchronizer,
+        mean_radii_m=tuple(c.mean_radius_m for c in syn.cones),
+        half_angle_rad=pick(half_angle_rad, a("cone_half_angle")),
+        half_width_m=0.5 * a("cone_face_width"),
+        mu=float(pick(mu, tc.friction_coefficient)),
+        stribeck=bool(stribeck),
+        mu_viscous_ratio=a("stribeck_mu_viscous_ratio"),
+        stribeck_s1=a("stribeck_s1"), stribeck_s2=a("stribeck_s2"),
+        initial_force_N=float(pick(initial_force_N, a("initial_force"))),
+        force_N=float(pick(force_N, tc.applied_force_N)),
+        ramp_s=float(pick(ramp_s, tc.ramp_time_s)),
+        input_speed_rad_s=tc.input_speed_rpm * RPM_TO_RAD_S,
+        delta_omega_rad_s=float(pick(delta_omega_rpm, tc.delta_omega_rpm)) * RPM_TO_RAD_S,
+        applied_inertia_kg_m2=float(pick(inertia_kgm2, tc.applied_inertia_kg_m2)),
+        clutch_body_inertia_kg_m2=syn.part("clutch_body").inertia_kg_m2[0],
+        ring_inertia_kg_m2=sum(q.inertia_kg_m2[0] * q.count for q in rings),
+        drag_Nm=float(pick(drag_Nm, a("drag_torque"))),
+        sleeve_mass_kg=syn.part("sleeve").mass_kg,
+        struts_mass_kg=syn.part("detent").mass_kg * syn.n_strut_detents,
+        ring_mass_kg=sum(q.mass_kg * q.count for q in rings),
+        n_struts=syn.n_strut_detents,
+        detent=bool(detent),
+        detent_ramp_angle_rad=a("detent_ramp_angle"),
+        detent_mu=a("detent_friction_coefficient"),
+        spring_stiffness_N_m=a("detent_spring_stiffness"),
+        spring_preload_N=a("detent_spring_preload"),
+        groove_depth_m=a("detent_groove_depth"),
+        oil_film=bool(oil_film),
+        oil_viscosity_Pa_s=a("oil_viscosity"),
+        film_squeeze_start_m=a("oil_film_squeeze_start"),
+        film_min_m=a("oil_film_min"),
+        n_grooves=int(a("cone_grooves")),
+        groove_half_width_m=a("cone_groove_half_width"),
+        chamfer_angle_rad=a("blocker_chamfer_angle"),
+        chamfer_mu=a("blocker_friction_coefficient"),
+        pitch_radius_m=a("blocker_pitch_radius"),
+        strut_ring_gap_m=a("strut_ring_gap"),
+        sleeve_ring_chamfer_gap_m=a("sleeve_ring_chamfer_gap"),
+        cone_axial_gap_m=a("cone_axial_gap"),
+        blocker_chamfer_depth_m=a("blocker_chamfer_depth"),
+        ring_to_dog_travel_m=a("ring_to_dog_travel"),
+        dog_chamfer_depth_m=a("dog_chamfer_depth"),
+        dog_index_direction=int(a("dog_index_direction")),
+        dog_engagement_depth_m=a("dog_engagement_depth"),
+    )
+    if fields:
+        unknown = set(fields) - set(ShiftParameters.__dataclass_fields__)
+        if unknown:
+            raise InputError("fields", f"unknown parameter(s) {sorted(unknown)}")
+        p = replace(p, **fields)
+    return validate(p)

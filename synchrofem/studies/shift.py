@@ -1,0 +1,133 @@
+"""Study runner ``kind = "shift"``: the five-phase shift model against the thesis.
+
+For every synchronizer and friction variant, writes ``runs/<synchronizer>_<variant>.csv``
+(time series) and ``runs/<synchronizer>_<variant>.json`` (summary, keyed by a hash of the
+inputs so a rerun skips finished runs); then ``comparison.csv`` (against
+``reported_sync_times.csv``, with the analytical model next to it) and ``summary.json``.
+:func:`figures` draws the Fig. 4.27-like speed plots from the saved CSVs only.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+from synchrofem import reference
+from synchrofem.errors import InputError
+from synchrofem.progress import Progress
+from synchrofem.shift import from_catalog, simulate
+from synchrofem.store import atomic_write_json, atomic_write_text, params_hash
+from synchrofem.synctime import evaluate
+
+VARIANTS = {"coulomb": False, "stribeck": True}
+
+
+def _csv_text(header, rows) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([f"{x:.6g}" if isinstance(x, float) else x for x in r])
+    return buf.getvalue()
+
+
+def _run_one(name: str, variant: str, rundir: Path) -> dict:
+    params = from_catalog(name, stribeck=VARIANTS[variant])
+    key = params_hash(params)
+    stem = rundir / f"{name}_{variant}"
+    summary_path, csv_path = stem.with_suffix(".json"), stem.with_suffix(".csv")
+    if summary_path.exists() and csv_path.exists():
+        old = json.loads(summary_path.read_text())
+        if old.get("params_hash") == key:
+            return old
+    r = simulate(params)
+    atomic_write_text(csv_path, r.to_csv())  # series first: the summary marks completion
+    s = r.summary() | {"variant": variant, "params_hash": key}
+    atomic_write_json(summary_path, s)
+    return s
+
+
+def comparison_rows(results: dict[tuple[str, str], dict]) -> list[list]:
+    analytic = {n: evaluate(n).sync_time_s for n, _ in results}
+    rows = []
+    for rep in reference.rows("reported_sync_times.csv"):
+        n = rep["synchronizer"]
+        for (name, variant), s in results.items():
+            if name != n:
+                continue
+            v = float(rep["value_s"])
+            ts = s["sync_time_s"]
+            rows.append([n, rep["source"], v, variant, ts, ts / v - 1.0, analytic[n],
+                         analytic[n] / v - 1.0])
+    return rows
+
+
+def run(config: dict, outdir: Path, progress: bool = True) -> dict:
+    names = config.get("synchronizers", ["SC-74", "DC-170", "TC-100"])
+    variants = config.get("variants", ["coulomb"])
+    bad = [v for v in variants if v not in VARIANTS]
+    if bad:
+        raise InputError("variants", f"unknown variant(s) {bad}; choose from {list(VARIANTS)}")
+    rundir = outdir / "runs"
+    bar = Progress(len(names) * len(variants), "shift") if progress else None
+    results = {}
+    for n in names:
+        for v in variants:
+            results[(n, v)] = _run_one(n, v, rundir)
+            if bar:
+                bar.advance(note=f"{n} {v}")
+    comp = comparison_rows(results)
+    atomic_write_text(outdir / "comparison.csv", _csv_text(
+        ["synchronizer", "thesis_source", "thesis_s", "variant", "synchrofem_shift_s",
+         "relative_error", "synchrofem_analytic_s", "analytic_relative_error"], comp))
+    summary = {
+        "sync_time_s": {f"{n} {v}": s["sync_time_s"] for (n, v), s in results.items()},
+        "phases": {f"{n} {v}": s["phases"] for (n, v), s in results.items()},
+        "status": {f"{n} {v}": s["status"] for (n, v), s in results.items()},
+        "friction_energy_J": {f"{n} {v}": s["friction_energy_J"]
+                              for (n, v), s in results.items()},
+        "comparison": [dict(zip(("synchronizer", "source", "thesis_s", "variant", "shift_s",
+                                 "relative_error", "analytic_s", "analytic_relative_error"), c))
+                       for c in comp],
+    }
+    atomic_write_json(outdir / "summary.json", summary)
+    return summary
+
+
+def figures(outdir: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from synchrofem.shift.plot import draw_speeds, read_series
+    from synchrofem.store import atomic_savefig
+
+    summary = json.loads((outdir / "summary.json").read_text())
+    names = sorted({k.split()[0] for k in summary["sync_time_s"]},
+                   key=["SC-74", "DC-170", "TC-100"].index)
+    thesis = {}
+    for rep in reference.rows("reported_sync_times.csv"):
+        if rep["source"] in ("analytical phase model", "experiment"):
+            thesis.setdefault(rep["synchronizer"], {})[f"thesis {rep['source']}"] = float(
+                rep["value_s"])
+    made = []
+    fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4), squeeze=False)
+    for ax, n in zip(axes[0], names):
+        s = read_series(outdir / "runs" / f"{n}_coulomb.csv")
+        ts = summary["sync_time_s"][f"{n} coulomb"]
+        draw_speeds(ax, s, f"{n}: five-phase model t_s = {ts:.3f} s", thesis.get(n, {}))
+    fig.suptitle("Input and output speeds (cf. thesis Fig. 4.27); shaded: phases 1-5",
+                 fontsize=10)
+    fig.tight_layout()
+    made.append(atomic_savefig(fig, outdir / "fig_4_27_shift.png", dpi=110))
+    plt.close(fig)
+    for n in names:
+        from synchrofem.shift.plot import save_figure
+
+        s = read_series(outdir / "runs" / f"{n}_coulomb.csv")
+        made.append(save_figure(s, outdir / f"shift_{n}.png",
+                                f"{n}: five-phase model (Coulomb)", thesis.get(n, {})))
+    return made
