@@ -230,6 +230,7 @@ _ASSUMPTION_BOUNDS = {  # SI
     "dog_chamfer_depth": (0.0, 0.005),
     "dog_index_direction": (-1, 1),
     "dog_engagement_depth": (0.0, 0.02),
+    "cone_half_angle_tolerance": (0.0, math.radians(3.0)),
 }
 
 
