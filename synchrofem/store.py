@@ -113,3 +113,28 @@ class ResultStore:
 
     def keys(self):
         return sorted(p.stem for p in self.root.glob("*.json"))
+
+
+def csv_text(header: list[str], rows) -> str:
+    """CSV text with floats at 6 significant digits."""
+    import csv
+    import io
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    for r in rows:
+        w.writerow([f"{x:.6g}" if isinstance(x, float) else x for x in r])
+    return buf.getvalue()
+
+
+def atomic_write_csv(path: str | os.PathLike, header: list[str], rows) -> Path:
+    return atomic_write_text(path, csv_text(header, rows))
+
+
+def read_csv(path: str | os.PathLike) -> list[dict]:
+    """Rows of a CSV file as dicts of strings."""
+    import csv
+
+    with Path(path).open(newline="") as f:
+        return list(csv.DictReader(f))

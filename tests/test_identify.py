@@ -1,7 +1,6 @@
 """Cone half-angle identified from Table 4.2 and the fit's residuals."""
 
 import numpy as np
-import pytest
 
 from synchrofem.identify import identify_cone_angle, model_times, table_4_2
 

@@ -8,8 +8,6 @@ at the Table 3.1 conditions), ``comparison.csv`` (against every reported synchro
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 from pathlib import Path
@@ -18,22 +16,11 @@ import numpy as np
 
 from synchrofem import reference
 from synchrofem.identify import identify_cone_angle
-from synchrofem.store import atomic_savefig, atomic_write_json, atomic_write_text
-from synchrofem.synctime import evaluate, limit_time
+from synchrofem.store import (atomic_savefig, atomic_write_json, atomic_write_text, csv_text,
+                              read_csv)
+from synchrofem.synctime import evaluate
 
 
-def _csv_text(header: list[str], rows: list[list]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([f"{x:.6g}" if isinstance(x, float) else x for x in r])
-    return buf.getvalue()
-
-
-def _read_csv(path: Path) -> list[dict]:
-    with path.open(newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def conditions_rows(names: list[str]) -> list[list]:
@@ -61,12 +48,12 @@ def comparison_rows(names: list[str]) -> list[list]:
 
 def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     names = config.get("synchronizers", ["SC-74", "DC-170", "TC-100"])
-    atomic_write_text(outdir / "conditions.csv", _csv_text(
+    atomic_write_text(outdir / "conditions.csv", csv_text(
         ["synchronizer", "sync_time_s", "limit_time_s", "regime", "friction_energy_J",
          "contact_pressure_MPa", "max_cone_torque_Nm", "lower_bound_sync_time_s"],
         conditions_rows(names)))
     comp = comparison_rows(names)
-    atomic_write_text(outdir / "comparison.csv", _csv_text(
+    atomic_write_text(outdir / "comparison.csv", csv_text(
         ["synchronizer", "thesis_source", "thesis_s", "synchrofem_analytic_s", "relative_error"],
         comp))
 
@@ -75,7 +62,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
                       {("drag_acts" if d else "drag_not_acting"): f.summary()
                        for d, f in fits.items()})
     f0 = fits[False]
-    atomic_write_text(outdir / "table_4_2_parity.csv", _csv_text(
+    atomic_write_text(outdir / "table_4_2_parity.csv", csv_text(
         ["std", "table_s", "model_s", "relative_error"],
         [[int(s), float(a), float(b), float(e)] for s, a, b, e in
          zip(f0.std_order, f0.table_s, f0.model_s, f0.relative_error)]))
@@ -88,7 +75,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         r = evaluate(n, ramp_s=T)
         for Ti, ti in zip(T, r.sync_time_s):
             sweep.append([n, float(Ti), float(ti), float(r.limit_time_s)])
-    atomic_write_text(outdir / "ramp_sweep.csv", _csv_text(
+    atomic_write_text(outdir / "ramp_sweep.csv", csv_text(
         ["synchronizer", "ramp_time_s", "sync_time_s", "limit_time_s"], sweep))
 
     summary = {
@@ -111,7 +98,7 @@ def figures(outdir: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     made = []
-    parity = _read_csv(outdir / "table_4_2_parity.csv")
+    parity = read_csv(outdir / "table_4_2_parity.csv")
     ident = json.loads((outdir / "identification.json").read_text())["drag_not_acting"]
     t = np.array([float(r["table_s"]) for r in parity])
     m = np.array([float(r["model_s"]) for r in parity])
@@ -134,7 +121,7 @@ def figures(outdir: Path) -> list[Path]:
     made.append(atomic_savefig(fig, outdir / "table_4_2_parity.png", dpi=120))
     plt.close(fig)
 
-    sweep = _read_csv(outdir / "ramp_sweep.csv")
+    sweep = read_csv(outdir / "ramp_sweep.csv")
     fig, ax = plt.subplots(figsize=(6, 4))
     for n in dict.fromkeys(r["synchronizer"] for r in sweep):
         rows = [r for r in sweep if r["synchronizer"] == n]

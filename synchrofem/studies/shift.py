@@ -9,8 +9,6 @@ inputs so a rerun skips finished runs); then ``comparison.csv`` (against
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 from pathlib import Path
 
@@ -18,19 +16,11 @@ from synchrofem import reference
 from synchrofem.errors import InputError
 from synchrofem.progress import Progress
 from synchrofem.shift import from_catalog, simulate
-from synchrofem.store import atomic_write_json, atomic_write_text, params_hash
+from synchrofem.store import atomic_write_json, atomic_write_text, csv_text, params_hash
 from synchrofem.synctime import evaluate
 
 VARIANTS = {"coulomb": False, "stribeck": True}
 
-
-def _csv_text(header, rows) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([f"{x:.6g}" if isinstance(x, float) else x for x in r])
-    return buf.getvalue()
 
 
 def _run_one(name: str, variant: str, rundir: Path) -> dict:
@@ -79,7 +69,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
             if bar:
                 bar.advance(note=f"{n} {v}")
     comp = comparison_rows(results)
-    atomic_write_text(outdir / "comparison.csv", _csv_text(
+    atomic_write_text(outdir / "comparison.csv", csv_text(
         ["synchronizer", "thesis_source", "thesis_s", "variant", "synchrofem_shift_s",
          "relative_error", "synchrofem_analytic_s", "analytic_relative_error"], comp))
     summary = {
