@@ -1,0 +1,96 @@
+"""``synchrofem modal``: natural frequencies of a part, an assembly or any tetrahedral mesh.
+
+    synchrofem modal --synchronizer SC-74 (--part NAME | --assembly neutral|engaged)
+                     [--shafts CONFIG] [--modes N] [--size-mm X] [--out DIR] [--json]
+    synchrofem modal --mesh FILE (.msh/.vtu/.inp) --material steel [--modes N] [--json]
+
+``--json`` prints frequencies_hz, rigid_modes, residuals (backward errors), dofs and timings.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from synchrofem.errors import InputError, require_positive
+from synchrofem.store import atomic_write_json, to_json
+
+
+def _mesh_case(args):
+    from synchrofem.fe.materials import material
+    from synchrofem.fe.solid import load_mesh, solid_model
+    from synchrofem.fe.system import free_system
+
+    mesh, file_materials = load_mesh(args.mesh)
+    default = material(args.material) if args.material else None
+    if default is None and not file_materials:
+        raise InputError("material", "the mesh names no material; give --material "
+                         "(steel, carbon, molybdenum, sintered brass)")
+    mats = {} if default is not None else file_materials
+    solid = solid_model(mesh, mats, default_material=default)
+    return mesh, solid, free_system(solid), 6
+
+
+def _synchronizer_case(args):
+    from synchrofem.fe import assembly
+
+    return assembly.build_case(args.synchronizer, part=args.part, state=args.assembly,
+                               shafts=args.shafts, size_m=args.size_mm * 1e-3)
+
+
+def _run(args) -> int:
+    from synchrofem.fe.modal import solve_modal, write_mode_vtu
+    from synchrofem.fe.singular import check_mechanism
+
+    require_positive("modes", args.modes)
+    if args.size_mm is not None:
+        require_positive("size-mm", args.size_mm, "mm")
+    if args.mesh:
+        if args.synchronizer or args.part or args.assembly:
+            raise InputError("mesh", "give either --mesh or --synchronizer, not both")
+        mesh, solid, system, allowed = _mesh_case(args)
+    else:
+        if not args.synchronizer or bool(args.part) == bool(args.assembly):
+            raise InputError("synchronizer", "give --synchronizer with exactly one of --part or "
+                             "--assembly (or --mesh FILE)")
+        if args.size_mm is None:
+            args.size_mm = 2.0
+        mesh, solid, system, allowed = _synchronizer_case(args)
+    result = solve_modal(system, args.modes, backend=args.backend)
+    free = check_mechanism(system, result, allowed)
+    summary = result.summary()
+    summary["timings_s"] = {**solid.timings_s, **summary["timings_s"]}
+    summary["free_motions"] = free
+    if args.out:
+        out = Path(args.out)
+        atomic_write_json(out / "modal.json", summary)
+        result.save(out / "modes.npz")
+        write_mode_vtu(out / "modes.vtu", mesh, solid, result)
+    if args.json:
+        print(to_json(summary))
+        return 0
+    print(f"{result.dofs} DOF ({result.dofs_full} before constraints), backend {result.backend}, "
+          f"{result.n_rigid} rigid modes")
+    for i, (f, e) in enumerate(zip(result.frequencies_hz, result.backward_errors)):
+        tag = "rigid" if result.rigid[i] else ""
+        print(f"{i + 1:3d} {f:14.4f} Hz  backward error {e:.1e} {tag}")
+    for name in free:
+        print(f"    free motion: {name}", file=sys.stderr)
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("modal", help="natural frequencies (FE, scikit-fem)",
+                       description=__doc__.split("\n\n")[0])
+    p.add_argument("--synchronizer", help="SC-74, DC-170 or TC-100")
+    p.add_argument("--part", help="part key (sleeve, hub, detent, ring1, ..., clutch_body)")
+    p.add_argument("--assembly", choices=["neutral", "engaged"])
+    p.add_argument("--shafts", help="shaft configuration of Table 3.6 (e.g. Lmax-Dmin)")
+    p.add_argument("--mesh", help="mesh file .msh/.vtu/.inp with linear or quadratic tets")
+    p.add_argument("--material", help="material for every part of --mesh (e.g. steel)")
+    p.add_argument("--modes", type=int, default=10)
+    p.add_argument("--size-mm", type=float, default=None, help="element size (mm)")
+    p.add_argument("--backend", default="auto", choices=["auto", "pardiso", "superlu"])
+    p.add_argument("--out", help="folder for modal.json, modes.npz, modes.vtu")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_run)

@@ -1,0 +1,154 @@
+"""Modal analysis and its result object.
+
+:func:`solve_modal` reduces a :class:`~synchrofem.fe.system.System` by its constraints, solves
+the lowest modes (:mod:`~synchrofem.fe.eigen`) and returns a :class:`ModalResult`, which holds
+everything a later modal-superposition transient needs without recomputation: eigenvalues,
+mass-normalized modes in the FULL DOF space (``phi = T q``, so ``phi^T M phi = 1``), the DOF
+positions/kinds, participation factors ``Gamma = phi^T M r`` for the six rigid-body directions
+``r`` and effective masses ``Gamma^2`` (statsmodels-style lazily computed properties).
+:meth:`ModalResult.save` / :func:`load` write / read them as one ``.npz``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from synchrofem.fe.eigen import solve_eigen
+from synchrofem.fe.system import System
+from synchrofem.store import atomic_write_bytes
+
+DIRECTIONS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+@dataclass(frozen=True, eq=False)
+class ModalResult:
+    eigenvalues: np.ndarray          # omega^2, rad^2/s^2
+    modes: np.ndarray                # (n_full, k) mass-normalized
+    backward_errors: np.ndarray
+    rigid: np.ndarray
+    M_rigid_body: np.ndarray         # (n_full, 6) = M @ R, kept for participation/transients
+    rigid_body_mass: np.ndarray      # (6, 6) = R^T M R
+    origin: np.ndarray
+    dofs: int                        # independent DOFs after elimination
+    dofs_full: int
+    backend: str
+    timings_s: Mapping[str, float] = field(default_factory=dict)
+    dof_xyz: np.ndarray | None = None
+    dof_kind: np.ndarray | None = None
+
+    @cached_property
+    def frequencies_hz(self) -> np.ndarray:
+        """sqrt(|lambda|)/(2 pi), signed like lambda (a tiny negative rigid eigenvalue stays
+        visibly negative)."""
+        return np.sign(self.eigenvalues) * np.sqrt(np.abs(self.eigenvalues)) / (2 * np.pi)
+
+    @property
+    def n_rigid(self) -> int:
+        return int(self.rigid.sum())
+
+    @cached_property
+    def flexible_hz(self) -> np.ndarray:
+        return self.frequencies_hz[~self.rigid]
+
+    @cached_property
+    def participation(self) -> np.ndarray:
+        """(k, 6) Gamma_id = phi_i^T M r_d (kg^0.5 or kg^0.5 m for rotations)."""
+        return self.modes.T @ self.M_rigid_body
+
+    @cached_property
+    def effective_mass(self) -> np.ndarray:
+        """(k, 6) Gamma^2: kg for translations, kg m^2 for rotations about ``origin``."""
+        return self.participation ** 2
+
+    @cached_property
+    def effective_mass_fraction(self) -> np.ndarray:
+        total = np.diag(self.rigid_body_mass)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(total > 0, self.effective_mass / total, 0.0)
+
+    def summary(self) -> dict:
+        return {"frequencies_hz": self.frequencies_hz, "rigid_modes": self.n_rigid,
+                "residuals": self.backward_errors, "dofs": self.dofs, "dofs_full": self.dofs_full,
+                "backend": self.backend, "timings_s": dict(self.timings_s),
+                "effective_mass_fraction": dict(zip(DIRECTIONS, self.effective_mass_fraction.T)),
+                "total_mass_kg": float(self.rigid_body_mass[0, 0])}
+
+    def save(self, path) -> Path:
+        import io
+
+        buf = io.BytesIO()
+        np.savez_compressed(buf, eigenvalues=self.eigenvalues, modes=self.modes,
+                            backward_errors=self.backward_errors, rigid=self.rigid,
+                            M_rigid_body=self.M_rigid_body, rigid_body_mass=self.rigid_body_mass,
+                            origin=self.origin, dofs=self.dofs, dofs_full=self.dofs_full,
+                            backend=self.backend,
+                            timings=np.array(list(self.timings_s.items()), dtype=object),
+                            dof_xyz=self.dof_xyz, dof_kind=self.dof_kind)
+        return atomic_write_bytes(path, buf.getvalue())
+
+
+def load(path) -> ModalResult:
+    z = np.load(path, allow_pickle=True)
+    return ModalResult(z["eigenvalues"], z["modes"], z["backward_errors"], z["rigid"],
+                       z["M_rigid_body"], z["rigid_body_mass"], z["origin"], int(z["dofs"]),
+                       int(z["dofs_full"]), str(z["backend"]),
+                       {k: float(v) for k, v in z["timings"]}, z["dof_xyz"], z["dof_kind"])
+
+
+def centre_of_mass(system: System) -> np.ndarray:
+    R = system.rigid_body_vectors()
+    MR = system.M @ R[:, :3]
+    m = np.diag(R[:, :3].T @ MR)
+    xyz = system.dof_xyz
+    kinds = system.dof_kind
+    c = np.zeros(3)
+    for d in range(3):
+        sel = kinds == d
+        c[d] = (MR[sel, d] @ xyz[sel, d]) / m[d] if m[d] > 0 else 0.0
+    return c
+
+
+def solve_modal(system: System, n_modes: int = 10, *, origin=None, **eigen_kw) -> ModalResult:
+    """Lowest ``n_modes`` of the constrained system (see :func:`~synchrofem.fe.eigen.solve_eigen`
+    for ``shift_hz``, ``band_hz``, ``backend``, ``rigid_rtol``). ``origin`` of the rotation
+    directions defaults to the centre of mass."""
+    t0 = time.perf_counter()
+    Kr, Mr = system.reduced()
+    t1 = time.perf_counter()
+    sol = solve_eigen(Kr, Mr, n_modes, **eigen_kw)
+    phi = system.T @ sol.modes
+    origin = centre_of_mass(system) if origin is None else np.asarray(origin, float)
+    R = system.rigid_body_vectors(origin)
+    MR = system.M @ R
+    timings = {"reduction_s": t1 - t0, **sol.timings_s}
+    return ModalResult(sol.eigenvalues, phi, sol.backward_errors, sol.rigid, MR, R.T @ MR,
+                       origin, system.nfree, system.ndofs, sol.backend, timings,
+                       system.dof_xyz, system.dof_kind)
+
+
+def write_mode_vtu(path, mesh, solid, result: ModalResult, modes=None) -> Path:
+    """Mode shapes of the solid nodes as point data ``mode_<i>_<f>Hz`` of a VTU file."""
+    import tempfile
+
+    import meshio
+
+    modes = range(result.modes.shape[1]) if modes is None else modes
+    point_data = {}
+    used = solid.dof_of_node[:, 0] >= 0
+    for i in modes:
+        u = np.zeros((len(solid.points), 3))
+        u[used] = result.modes[solid.dof_of_node[used]][..., i]
+        point_data[f"mode_{i + 1:02d}_{result.frequencies_hz[i]:.1f}Hz"] = u
+    cells = [(c.type, c.data) for c in mesh.cells if c.type in ("tetra10", "tetra")]
+    out = meshio.Mesh(solid.points, cells, point_data=point_data)
+    path = Path(path)
+    with tempfile.TemporaryDirectory() as tmp:
+        p = Path(tmp) / path.name
+        out.write(p)
+        return atomic_write_bytes(path, p.read_bytes())

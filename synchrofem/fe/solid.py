@@ -1,0 +1,205 @@
+"""Linear-elastic solid: vector P2 (or P1) tetrahedra on scikit-fem, per-part materials.
+
+:func:`solid_model` turns a :class:`meshio.Mesh` (``tetra10`` or ``tetra`` cells, physical
+tags per part, see :mod:`synchrofem.mesh.abaqus`) into a :class:`SolidModel`: the scikit-fem
+basis, the map between mesh nodes and global DOFs, and the stiffness ``K`` and consistent mass
+``M`` (CSR). Quadratic meshes become isoparametric ``MeshTet2`` elements whose mid-edge nodes
+sit where the mesh put them (curved edges stay curved).
+
+Quadrature (exact for straight elements, no higher): the stiffness integrand is a product of
+two gradients of degree p-1, so order 2(p-1) (2 for P2, 0 -> 1 point for P1); the mass
+integrand is a product of two degree-p functions, order 2p (4 for P2, 2 for P1). For curved
+elements no finite rule is exact (rational integrand); the same orders are used, as in
+CalculiX's C3D10 (4 points for stiffness, 4-point mass) - documented in docs/modal.md.
+
+Node orders are not assumed: mid-edge nodes are matched to scikit-fem's edges by their two
+corner nodes (meshio/VTK order: 4=01, 5=12, 6=20, 7=03, 8=13, 9=23).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+import meshio
+import numpy as np
+import scipy.sparse as sp
+from skfem import Basis, BilinearForm, ElementTetP1, ElementTetP2, ElementVector, MeshTet1, MeshTet2, asm
+from skfem.helpers import ddot, div, dot, sym_grad
+
+from synchrofem.errors import InputError
+from synchrofem.fe.materials import lame
+from synchrofem.mesh.abaqus import part_key, volume_groups
+
+# local mid-edge node k (4..9) of a meshio/VTK tetra10 joins these two corners
+TETRA10_EDGES = np.array([[0, 1], [1, 2], [2, 0], [0, 3], [1, 3], [2, 3]])
+
+
+@BilinearForm
+def stiffness(u, v, w):
+    """Isotropic linear elasticity: lambda div u div v + 2 mu eps(u):eps(v)."""
+    return w.lam * div(u) * div(v) + 2.0 * w.mu * ddot(sym_grad(u), sym_grad(v))
+
+
+@BilinearForm
+def mass(u, v, w):
+    """Consistent mass: rho u . v."""
+    return w.rho * dot(u, v)
+
+
+@dataclass(frozen=True, eq=False)
+class SolidModel:
+    """Assembled solid. DOF numbering is scikit-fem's; use :meth:`node_dofs` to map nodes.
+
+    ``points`` are the mesh's nodes (m); ``dof_of_node`` (n_nodes, 3) gives the global DOF of
+    each node's x, y, z displacement (-1 for a node that is in no volume element);
+    ``element_part`` is the part index of each element, ``parts`` the part keys,
+    ``part_materials`` their materials, ``part_nodes`` {part: node indices}.
+    """
+
+    points: np.ndarray
+    order: int
+    dof_of_node: np.ndarray
+    element_part: np.ndarray
+    parts: tuple[str, ...]
+    part_materials: Mapping[str, object]
+    part_nodes: Mapping[str, np.ndarray]
+    K: sp.csr_matrix
+    M: sp.csr_matrix
+    timings_s: Mapping[str, float] = field(default_factory=dict)
+    basis: object = None
+
+    @property
+    def ndofs(self) -> int:
+        return self.K.shape[0]
+
+    def node_dofs(self, nodes) -> np.ndarray:
+        d = self.dof_of_node[np.asarray(nodes, dtype=np.int64)]
+        if np.any(d < 0):
+            raise InputError("nodes", "some nodes belong to no volume element")
+        return d
+
+    def part_dofs(self, part: str) -> np.ndarray:
+        return self.node_dofs(self.part_nodes[part]).ravel()
+
+    def mass_of(self, part: str | None = None) -> float:
+        """Total mass (kg) from M (sum of the x-x block over the part's DOFs)."""
+        nodes = self.part_nodes[part] if part else np.flatnonzero(self.dof_of_node[:, 0] >= 0)
+        dx = self.dof_of_node[nodes, 0]
+        ones = np.zeros(self.ndofs)
+        ones[dx] = 1.0
+        return float(ones @ (self.M @ ones))
+
+
+def _volume_cells(mesh: meshio.Mesh, part_prefix: str):
+    groups = volume_groups(mesh, part_prefix)
+    types = {g[1] for g in groups}
+    if len(types) > 1:
+        raise InputError("mesh", f"mixes element types {sorted(types)}; use one tet order")
+    ctype = types.pop()
+    names = tuple(part_key(g[0], part_prefix) for g in groups)
+    conn = np.vstack([g[2] for g in groups]).astype(np.int64)
+    epart = np.concatenate([np.full(len(g[2]), k) for k, g in enumerate(groups)])
+    return ctype, names, conn, epart
+
+
+def _skfem_mesh(points: np.ndarray, conn: np.ndarray, order: int):
+    """scikit-fem mesh plus the mesh-node index of every scalar DOF."""
+    corners = conn[:, :4]
+    verts, inv = np.unique(corners, return_inverse=True)
+    t = np.ascontiguousarray(inv.reshape(corners.shape).T.astype(np.int64))
+    p = np.ascontiguousarray(points[verts].T)
+    m1 = MeshTet1(p, t)
+    if order == 1:
+        return m1, verts
+    m2 = MeshTet2.from_mesh(m1)
+    # mid-edge node of every (corner, corner) pair in the mesh's own numbering
+    a = conn[:, TETRA10_EDGES[:, 0]].ravel()
+    b = conn[:, TETRA10_EDGES[:, 1]].ravel()
+    mid = conn[:, 4:].ravel()
+    n = points.shape[0]
+    keys = np.minimum(a, b) * n + np.maximum(a, b)
+    keys, first = np.unique(keys, return_index=True)
+    mid = mid[first]
+    ea, eb = verts[m2.edges[0]], verts[m2.edges[1]]
+    ekeys = np.minimum(ea, eb) * n + np.maximum(ea, eb)
+    pos = np.searchsorted(keys, ekeys)
+    if np.any(pos >= len(keys)) or np.any(keys[np.minimum(pos, len(keys) - 1)] != ekeys):
+        raise InputError("mesh", "tetra10 mid-edge nodes do not match the element edges")
+    edge_nodes = mid[pos]
+    doflocs = m2.doflocs.copy()
+    nv = len(verts)
+    doflocs[:, nv:nv + len(edge_nodes)] = points[edge_nodes].T
+    m2 = MeshTet2(np.ascontiguousarray(doflocs), np.ascontiguousarray(m2.t))  # re-run the constructor with curved mid-edge positions
+    return m2, np.concatenate([verts, edge_nodes])
+
+
+def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "part:",
+                default_material=None) -> SolidModel:
+    """Assemble K and M of a tetrahedral mesh; ``materials`` maps part key -> material.
+
+    A part without material raises ``InputError`` unless ``default_material`` is given.
+    """
+    t0 = time.perf_counter()
+    points = np.asarray(mesh.points, dtype=float)
+    if points.shape[1] != 3:
+        raise InputError("mesh", f"needs 3D points, got shape {points.shape}")
+    ctype, names, conn, epart = _volume_cells(mesh, part_prefix)
+    mats = {}
+    for k in names:
+        mat = materials.get(k, materials.get(f"{part_prefix}{k}", default_material))
+        if mat is None:
+            raise InputError("materials", f"part {k!r} has no material; known parts: {list(names)}")
+        mats[k] = mat
+    order = 2 if ctype == "tetra10" else 1
+    skm, node_of_sdof = _skfem_mesh(points, conn, order)
+    elem = ElementVector(ElementTetP2() if order == 2 else ElementTetP1())
+    t1 = time.perf_counter()
+    kb = Basis(skm, elem, intorder=2 * (order - 1))
+    mb = Basis(skm, elem, intorder=2 * order)
+    lam_mu = np.array([lame(mats[k]) for k in names])
+    rho = np.array([float(mats[k].density_kg_m3) for k in names])
+    nq_k, nq_m = kb.X.shape[-1], mb.X.shape[-1]
+    lam = np.repeat(lam_mu[epart, 0][:, None], nq_k, axis=1)
+    mu = np.repeat(lam_mu[epart, 1][:, None], nq_k, axis=1)
+    rr = np.repeat(rho[epart][:, None], nq_m, axis=1)
+    t2 = time.perf_counter()
+    K = asm(stiffness, kb, lam=lam, mu=mu).tocsr()
+    t3 = time.perf_counter()
+    M = asm(mass, mb, rho=rr).tocsr()
+    t4 = time.perf_counter()
+    # global DOF of node component c: scalar dof s -> vector dofs from the basis
+    sdofs = np.arange(len(node_of_sdof))
+    nd = kb.nodal_dofs  # (3, n_vertices)
+    vec = np.empty((len(node_of_sdof), 3), dtype=np.int64)
+    nv = nd.shape[1]
+    vec[:nv] = nd.T
+    if order == 2:
+        vec[nv:] = kb.edge_dofs.T
+    dof_of_node = np.full((len(points), 3), -1, dtype=np.int64)
+    dof_of_node[node_of_sdof[sdofs]] = vec
+    part_nodes = {k: np.unique(conn[epart == i]) for i, k in enumerate(names)}
+    timings = {"mesh_s": t1 - t0, "basis_s": t2 - t1, "stiffness_s": t3 - t2, "mass_s": t4 - t3}
+    timings["assembly_s"] = t4 - t0
+    return SolidModel(points, order, dof_of_node, epart, names, mats, part_nodes, K, M,
+                      timings, kb)
+
+
+def load_mesh(path) -> tuple[meshio.Mesh, Mapping]:
+    """Read ``.msh``/``.vtu``/``.inp``: (mesh, materials found in the file, {} if none)."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError("mesh", f"no such file {str(path)!r}")
+    if path.suffix.lower() == ".inp":
+        from synchrofem.mesh.abaqus import read_inp
+
+        model = read_inp(path)
+        return model.mesh, dict(model.materials)
+    if path.suffix.lower() not in (".msh", ".vtu", ".vtk", ".xdmf"):
+        raise InputError("mesh", f"unsupported mesh format {path.suffix!r}; use .msh, .vtu or .inp")
+    mesh = meshio.read(path)
+    if "gmsh:physical" not in mesh.cell_data:
+        mesh = meshio.Mesh(mesh.points, [(c.type, c.data) for c in mesh.cells])
+    return mesh, {}

@@ -1,0 +1,163 @@
+"""The global system: a solid model plus 6-DOF nodes (reference nodes, beam nodes, lumped
+inertias) and constraints, reduced once to ``(T^T K T, T^T M T)``.
+
+DOF layout: the solid's DOFs first (scikit-fem numbering, 3 per node), then 6 per extra node
+(ux, uy, uz, rx, ry, rz). Build with :class:`SystemBuilder`, then :meth:`SystemBuilder.build`
+returns a frozen :class:`System`. The solid's K and M are reused as they are (assembled once
+per mesh); only the constraint set differs between modal states (neutral/engaged).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from synchrofem.errors import InputError
+from synchrofem.fe import beam as beam_mod
+from synchrofem.fe import constraints as con
+from synchrofem.fe.solid import SolidModel
+
+
+@dataclass(frozen=True, eq=False)
+class System:
+    K: sp.csr_matrix             # full
+    M: sp.csr_matrix
+    T: sp.csr_matrix             # u = T q
+    dof_xyz: np.ndarray          # (n, 3) position of the node of each DOF
+    dof_kind: np.ndarray         # (n,) 0..5 = ux, uy, uz, rx, ry, rz
+    dof_body: np.ndarray         # (n,) index into ``bodies`` (-1: none)
+    bodies: tuple[str, ...]
+    solid: SolidModel | None = None
+    node_names: dict = field(default_factory=dict)
+
+    @property
+    def ndofs(self) -> int:
+        return self.K.shape[0]
+
+    @property
+    def nfree(self) -> int:
+        return self.T.shape[1]
+
+    def reduced(self):
+        K = (self.T.T @ self.K @ self.T).tocsr()
+        M = (self.T.T @ self.M @ self.T).tocsr()
+        return (K + K.T) * 0.5, (M + M.T) * 0.5
+
+    def rigid_body_vectors(self, origin=(0.0, 0.0, 0.0), body: int | None = None) -> np.ndarray:
+        """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""
+        n = self.ndofs
+        R = np.zeros((n, 6))
+        r = self.dof_xyz - np.asarray(origin, float)
+        kind = self.dof_kind
+        sel = np.ones(n, bool) if body is None else (self.dof_body == body)
+        for d in range(3):
+            R[(kind == d) & sel, d] = 1.0
+            R[(kind == 3 + d) & sel, 3 + d] = 1.0
+            e = np.zeros(3)
+            e[d] = 1.0
+            rot = np.cross(e, r)             # e_d x r
+            for c in range(3):
+                m = (kind == c) & sel
+                R[m, 3 + d] = rot[m, c]
+        return R
+
+
+class SystemBuilder:
+    """Collects extra nodes, beam elements, lumped inertias and constraints."""
+
+    def __init__(self, solid: SolidModel | None):
+        self.solid = solid
+        self.ns = solid.ndofs if solid is not None else 0
+        self.xyz: list[np.ndarray] = []
+        self.node_body: list[int] = []
+        self.names: dict[str, int] = {}
+        self.bodies = list(solid.parts) if solid is not None else []
+        self.blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # dofs, K, M
+        self.relations: list[con.Relation] = []
+        self._pending: list = []
+
+    # -- nodes --------------------------------------------------------------------------------
+    def body(self, name: str) -> int:
+        if name not in self.bodies:
+            self.bodies.append(name)
+        return self.bodies.index(name)
+
+    def add_node(self, xyz, name: str | None = None, body: str | None = None) -> np.ndarray:
+        """Add a 6-DOF node; returns its 6 global DOFs."""
+        self.xyz.append(np.asarray(xyz, float))
+        self.node_body.append(self.body(body) if body else -1)
+        i = len(self.xyz) - 1
+        if name:
+            self.names[name] = i
+        return self.dofs6(i)
+
+    def dofs6(self, i: int) -> np.ndarray:
+        return self.ns + 6 * i + np.arange(6)
+
+    @property
+    def n(self) -> int:
+        return self.ns + 6 * len(self.xyz)
+
+    # -- elements -----------------------------------------------------------------------------
+    def add_beam(self, x0, x1, section, mat, n_elements: int, body: str = "shaft") -> list:
+        """Straight beam from x0 to x1; returns the DOFs of its nodes (list of (6,) arrays)."""
+        if n_elements < 1:
+            raise InputError("n_elements", f"must be >= 1, got {n_elements}")
+        pts = np.linspace(np.asarray(x0, float), np.asarray(x1, float), n_elements + 1)
+        nodes = [self.add_node(p, body=body) for p in pts]
+        for a, b, pa, pb in zip(nodes[:-1], nodes[1:], pts[:-1], pts[1:]):
+            k, m = beam_mod.element_matrices(pa, pb, section, mat)
+            self.blocks.append((np.concatenate([a, b]), k, m))
+        return nodes
+
+    def add_inertia(self, dofs6, mass_kg: float, inertia_kg_m2) -> None:
+        self.blocks.append((np.asarray(dofs6), np.zeros((6, 6)),
+                            beam_mod.rigid_inertia(mass_kg, inertia_kg_m2)))
+
+    # -- constraints (built lazily: n must be final) ------------------------------------------
+    def constrain(self, make) -> None:
+        """``make(n) -> Relation``, evaluated at build time when the DOF count is known."""
+        self._pending.append(make)
+
+    def build(self) -> System:
+        n = self.n
+        rows, cols, kv, mv = [], [], [], []
+        for dofs, k, m in self.blocks:
+            r, c = np.meshgrid(dofs, dofs, indexing="ij")
+            rows.append(r.ravel()), cols.append(c.ravel())
+            kv.append(k.ravel()), mv.append(m.ravel())
+        K = sp.csr_matrix((n, n))
+        M = sp.csr_matrix((n, n))
+        if rows:
+            r, c = np.concatenate(rows), np.concatenate(cols)
+            K = sp.csr_matrix((np.concatenate(kv), (r, c)), shape=(n, n))
+            M = sp.csr_matrix((np.concatenate(mv), (r, c)), shape=(n, n))
+        xyz = np.zeros((n, 3))
+        kind = np.zeros(n, dtype=np.int64)
+        body = np.full(n, -1, dtype=np.int64)
+        if self.solid is not None:
+            s = self.solid
+            K = K + sp.block_diag([s.K, sp.csr_matrix((n - self.ns, n - self.ns))], format="csr")
+            M = M + sp.block_diag([s.M, sp.csr_matrix((n - self.ns, n - self.ns))], format="csr")
+            used = np.flatnonzero(s.dof_of_node[:, 0] >= 0)
+            for c in range(3):
+                d = s.dof_of_node[used, c]
+                xyz[d] = s.points[used]
+                kind[d] = c
+            for i, p in enumerate(s.parts):
+                body[s.node_dofs(s.part_nodes[p]).ravel()] = i
+        for i, (p, b) in enumerate(zip(self.xyz, self.node_body)):
+            d = self.dofs6(i)
+            xyz[d] = p
+            kind[d] = np.arange(6)
+            body[d] = b
+        T = con.elimination([make(n) for make in self._pending], n)
+        # DOFs with neither stiffness nor mass (unused nodes) are dropped
+        return System(K.tocsr(), M.tocsr(), T, xyz, kind, body, tuple(self.bodies), self.solid,
+                      dict(self.names))
+
+
+def free_system(solid: SolidModel) -> System:
+    return SystemBuilder(solid).build()

@@ -1,0 +1,338 @@
+"""Abaqus / CalculiX ``.inp`` writer and reader for tetrahedral part and assembly meshes.
+
+Writer::
+
+    write_inp(path, mesh, materials, *, frequency_modes=None, part_prefix="part:",
+              heading="synchrofem mesh") -> Path
+
+* ``mesh`` is a :class:`meshio.Mesh` in metres with ``tetra10`` (or ``tetra``) volume cells and
+  optional ``triangle6``/``triangle`` surface cells, physical tags in
+  ``cell_data["gmsh:physical"]`` and ``field_data = {name: [tag, dim]}`` (the convention of
+  :func:`synchrofem.mesh.assembly_mesh`): volumes named ``part:<key>``, surfaces
+  ``surf:<part>:<what>``. Without physical tags every volume cell is one part ``part:solid``.
+* ``materials`` maps a part key (``"hub"``, or the full volume name ``"part:hub"``) to a
+  material with ``name``, ``density_kg_m3``, ``youngs_modulus_Pa``, ``poisson_ratio`` (e.g.
+  :class:`synchrofem.catalog.Material`). A part without a material is an ``InputError``.
+* ``frequency_modes=N`` appends ``*STEP / *FREQUENCY`` for the lowest N eigenmodes (CalculiX
+  prints them to ``<job>.dat``).
+
+Units are SI throughout (m, kg/m^3, Pa), which is consistent for Abaqus and CalculiX.
+
+What is written: ``*NODE``; ``*ELEMENT, TYPE=C3D10`` (or ``C3D4``) with ``ELSET=`` one set per
+part; ``*NSET`` per part and per named surface (set name + ``_N``: Abaqus and CalculiX share one
+namespace for node and element sets); ``*SURFACE, TYPE=ELEMENT`` per named surface
+(element faces S1..S4, found from the triangles' corner nodes); ``*MATERIAL`` with
+``*ELASTIC`` and ``*DENSITY``; ``*SOLID SECTION`` per part. Abaqus names allow only letters,
+digits and ``_``, so ``part:hub`` becomes ``PART_HUB``; a ``** name PART_HUB = part:hub``
+comment records the original name and the reader restores it.
+
+Node order: meshio's ``tetra10`` follows VTK, which for the ten nodes of a quadratic tetrahedron
+is the same as Abaqus/CalculiX C3D10 (corners 1-4, then mid-edges 12, 23, 31, 14, 24, 34);
+meshio converts gmsh's order (which swaps the last two mid-edge nodes) when it reads ``.msh``.
+``tests/test_fe_abaqus.py`` checks the mid-edge positions in every format instead of assuming.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Mapping
+
+import meshio
+import numpy as np
+
+from synchrofem.errors import InputError
+from synchrofem.store import atomic_write_text
+
+# meshio cell type -> (Abaqus element type, faces as local corner triples S1..S4)
+_VOLUME_TYPES = {"tetra10": "C3D10", "tetra": "C3D4"}
+_ABAQUS_TO_MESHIO = {v: k for k, v in _VOLUME_TYPES.items()}
+_SURFACE_TYPES = ("triangle6", "triangle")
+# Abaqus face numbering of tetrahedra (1-based corners): S1=1-2-3, S2=1-4-2, S3=2-4-3, S4=3-4-1
+_TET_FACES = np.array([[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]])
+
+
+@dataclass(frozen=True)
+class InpMaterial:
+    """A material read back from ``*MATERIAL``/``*ELASTIC``/``*DENSITY`` (SI)."""
+
+    name: str
+    density_kg_m3: float
+    youngs_modulus_Pa: float
+    poisson_ratio: float
+
+
+@dataclass(frozen=True)
+class InpModel:
+    """What :func:`read_inp` returns.
+
+    ``mesh`` follows the same convention as the writer's input (``gmsh:physical`` cell data and
+    ``field_data``); ``materials`` maps part key -> material; ``node_sets`` maps set name ->
+    0-based point indices; ``frequency_modes`` is the N of a ``*FREQUENCY`` step or None.
+    """
+
+    mesh: meshio.Mesh
+    materials: Mapping[str, InpMaterial]
+    node_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
+    frequency_modes: int | None = None
+
+
+def abaqus_name(name: str) -> str:
+    """``part:hub`` -> ``PART_HUB`` (letters, digits and ``_``; starts with a letter)."""
+    s = re.sub(r"[^A-Za-z0-9_]", "_", name).upper()
+    if not s or not s[0].isalpha():
+        s = "N_" + s
+    return s
+
+
+def part_key(volume_name: str, prefix: str = "part:") -> str:
+    return volume_name[len(prefix):] if volume_name.startswith(prefix) else volume_name
+
+
+def _material_for(materials: Mapping, key: str, vol_name: str):
+    for k in (key, vol_name):
+        if k in materials and materials[k] is not None:
+            return materials[k]
+    raise InputError("materials", f"part {key!r} has no material; give one of "
+                     f"{sorted(materials) or 'a material per part'}")
+
+
+def _num(v: float) -> str:
+    """Shortest round-trip text, or 14 significant digits when that exceeds CalculiX's
+    20-character field."""
+    t = repr(float(v))
+    return t if len(t) <= 20 else f"{float(v):.13e}"
+
+
+def _lines(values, per_line: int = 16) -> list[str]:
+    vals = [str(int(v)) for v in values]
+    return [", ".join(vals[i:i + per_line]) for i in range(0, len(vals), per_line)]
+
+
+def volume_groups(mesh: meshio.Mesh, part_prefix: str = "part:"):
+    """[(volume name, meshio cell type, connectivity (n, k))] for every tagged volume."""
+    tags = mesh.cell_data.get("gmsh:physical")
+    names_by_tag = {int(v[0]): k for k, v in (mesh.field_data or {}).items() if int(v[1]) == 3}
+    groups: dict[tuple[str, str], list[np.ndarray]] = {}
+    for i, block in enumerate(mesh.cells):
+        if block.type not in _VOLUME_TYPES:
+            continue
+        data = np.asarray(block.data)
+        if tags is None:
+            groups.setdefault((f"{part_prefix}solid", block.type), []).append(data)
+            continue
+        t = np.asarray(tags[i]).astype(int)
+        for tag in np.unique(t):
+            name = names_by_tag.get(int(tag), f"{part_prefix}volume{int(tag)}")
+            groups.setdefault((name, block.type), []).append(data[t == tag])
+    if not groups:
+        raise InputError("mesh", "has no tetra or tetra10 volume cells")
+    return [(name, ctype, np.vstack(parts)) for (name, ctype), parts in groups.items()]
+
+
+def surface_groups(mesh: meshio.Mesh):
+    """[(surface name, connectivity of its triangles (n, 3 or 6))] for named surfaces."""
+    tags = mesh.cell_data.get("gmsh:physical")
+    if tags is None:
+        return []
+    names_by_tag = {int(v[0]): k for k, v in (mesh.field_data or {}).items() if int(v[1]) == 2}
+    out: dict[str, list[np.ndarray]] = {}
+    for i, block in enumerate(mesh.cells):
+        if block.type not in _SURFACE_TYPES:
+            continue
+        t = np.asarray(tags[i]).astype(int)
+        for tag in np.unique(t):
+            if int(tag) in names_by_tag:
+                out.setdefault(names_by_tag[int(tag)], []).append(np.asarray(block.data)[t == tag])
+    return [(k, np.vstack(v)) for k, v in out.items()]
+
+
+def _face_lookup(conn: np.ndarray, first_id: int):
+    """dict sorted-corner-triple -> (element id, face number 1..4)."""
+    table = {}
+    for f, loc in enumerate(_TET_FACES):
+        tri = np.sort(conn[:, loc], axis=1)
+        for e, key in enumerate(map(tuple, tri)):
+            table[key] = (first_id + e, f + 1)
+    return table
+
+
+def write_inp(path, mesh: meshio.Mesh, materials: Mapping, *, frequency_modes: int | None = None,
+              part_prefix: str = "part:", heading: str = "synchrofem mesh") -> Path:
+    """Write ``mesh`` with per-part materials as an Abaqus/CalculiX input deck (see module doc).
+
+    Returns the path written (atomically). Raises ``InputError`` for a part without material,
+    a mesh without tetrahedra or a non-positive ``frequency_modes``.
+    """
+    if frequency_modes is not None and int(frequency_modes) < 1:
+        raise InputError("frequency_modes", f"must be >= 1, got {frequency_modes}")
+    pts = np.asarray(mesh.points, dtype=float)
+    if pts.shape[1] == 2:
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    groups = volume_groups(mesh, part_prefix)
+    out = [f"*HEADING\n{heading}", "** units: m, kg, s, N, Pa"]
+    for name, _, _ in groups:
+        out.append(f"** name {abaqus_name(name)} = {name}")
+    for name, _ in surface_groups(mesh):
+        out.append(f"** name {abaqus_name(name)} = {name}")
+    out.append("*NODE")
+    out += [f"{i + 1}, {_num(x)}, {_num(y)}, {_num(z)}" for i, (x, y, z) in enumerate(pts)]
+    faces = {}
+    eid = 1
+    used_materials = {}
+    sections = []
+    for name, ctype, conn in groups:
+        key = part_key(name, part_prefix)
+        mat = _material_for(materials, key, name)
+        used_materials[mat.name] = mat
+        es = abaqus_name(name)
+        out.append(f"*ELEMENT, TYPE={_VOLUME_TYPES[ctype]}, ELSET={es}")
+        out += [f"{eid + e}, " + ", ".join(str(int(n) + 1) for n in row)
+                for e, row in enumerate(conn)]
+        faces.update(_face_lookup(conn[:, :4], eid))
+        eid += len(conn)
+        out.append(f"*NSET, NSET={es}_N")
+        out += _lines(np.unique(conn) + 1)
+        sections.append((es, mat.name))
+    for name, tri in surface_groups(mesh):
+        sn = abaqus_name(name)
+        out.append(f"*NSET, NSET={sn}_N")
+        out += _lines(np.unique(tri) + 1)
+        hits = [faces.get(tuple(sorted(row[:3]))) for row in tri]
+        hits = [h for h in hits if h is not None]
+        if hits:
+            out.append(f"*SURFACE, NAME={sn}_S, TYPE=ELEMENT")
+            out += [f"{e}, S{f}" for e, f in hits]
+    for mname, mat in used_materials.items():
+        out.append(f"*MATERIAL, NAME={abaqus_name(mname)}")
+        out.append("*ELASTIC")
+        out.append(f"{_num(mat.youngs_modulus_Pa)}, {_num(mat.poisson_ratio)}")
+        out.append("*DENSITY")
+        out.append(f"{_num(mat.density_kg_m3)}")
+        out.append(f"** material {abaqus_name(mname)} = {mname}")
+    for es, mname in sections:
+        out.append(f"*SOLID SECTION, ELSET={es}, MATERIAL={abaqus_name(mname)}")
+        out.append("")  # Abaqus expects a (possibly empty) data line for solid sections
+    if frequency_modes is not None:
+        out += ["*STEP", "*FREQUENCY", f"{int(frequency_modes)}", "*END STEP"]
+    return atomic_write_text(path, "\n".join(out) + "\n")
+
+
+# --------------------------------------------------------------------------------------------
+# reader
+# --------------------------------------------------------------------------------------------
+def _keyword(line: str):
+    parts = [p.strip() for p in line[1:].split(",")]
+    opts = {}
+    for p in parts[1:]:
+        if "=" in p:
+            k, v = p.split("=", 1)
+            opts[k.strip().upper()] = v.strip()
+        elif p:
+            opts[p.upper()] = ""
+    return parts[0].upper(), opts
+
+
+def _blocks(text: str):
+    """Yield (keyword, options, data lines) for every keyword of the deck."""
+    kw, opts, data = None, {}, []
+    for raw in text.splitlines():
+        line = raw.strip()
+        if line.startswith("**"):
+            continue
+        if line.startswith("*"):
+            if kw is not None:
+                yield kw, opts, data
+            kw, opts = _keyword(line)
+            data = []
+        elif kw is not None:
+            data.append(line)
+    if kw is not None:
+        yield kw, opts, data
+
+
+def _ints(data, generate: bool) -> list[int]:
+    vals = [int(float(v)) for line in data for v in line.split(",") if v.strip()]
+    if not generate:
+        return vals
+    out = []
+    for a, b, s in zip(vals[0::3], vals[1::3], vals[2::3]):
+        out += list(range(a, b + 1, s))
+    return out
+
+
+def read_inp(path) -> InpModel:
+    """Read a deck written by :func:`write_inp` (or any flat Abaqus/CalculiX deck with C3D10/C3D4
+    elements, element/node sets, materials and solid sections). Parts are the ``ELSET``\\ s of
+    the solid sections; names recorded in ``** name`` comments are restored."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError("mesh", f"no such file {str(path)!r}")
+    text = path.read_text()
+    alias = dict(re.findall(r"^\*\* name (\S+) = (.+)$", text, flags=re.M))
+    alias.update(re.findall(r"^\*\* material (\S+) = (.+)$", text, flags=re.M))
+    nodes: dict[int, tuple[float, float, float]] = {}
+    elems: dict[str, list[tuple[int, list[int]]]] = {}
+    elsets: dict[str, list[int]] = {}
+    nsets: dict[str, list[int]] = {}
+    mats: dict[str, dict] = {}
+    sections: list[tuple[str, str]] = []
+    nfreq = None
+    cur_mat = None
+    for kw, opts, data in _blocks(text):
+        if kw == "NODE":
+            for line in data:
+                v = [s for s in line.split(",") if s.strip()]
+                nodes[int(v[0])] = tuple(float(x) for x in (v[1:4] + ["0"] * 3)[:3])
+        elif kw == "ELEMENT":
+            etype = opts.get("TYPE", "").upper()
+            if etype not in _ABAQUS_TO_MESHIO:
+                raise InputError("mesh", f"element type {etype!r} not supported; use C3D10 or C3D4")
+            n_per = 10 if etype == "C3D10" else 4
+            flat = [int(float(v)) for line in data for v in line.split(",") if v.strip()]
+            rows = [flat[i:i + n_per + 1] for i in range(0, len(flat), n_per + 1)]
+            es = opts.get("ELSET", "EALL")
+            elems.setdefault(_ABAQUS_TO_MESHIO[etype], []).extend((r[0], r[1:]) for r in rows)
+            elsets.setdefault(es, []).extend(r[0] for r in rows)
+        elif kw == "ELSET":
+            elsets.setdefault(opts["ELSET"], []).extend(_ints(data, "GENERATE" in opts))
+        elif kw == "NSET":
+            nsets.setdefault(opts["NSET"], []).extend(_ints(data, "GENERATE" in opts))
+        elif kw == "MATERIAL":
+            cur_mat = opts["NAME"]
+            mats[cur_mat] = {}
+        elif kw == "ELASTIC" and cur_mat is not None:
+            e, nu = (float(x) for x in data[0].split(",")[:2])
+            mats[cur_mat].update(E=e, nu=nu)
+        elif kw == "DENSITY" and cur_mat is not None:
+            mats[cur_mat]["rho"] = float(data[0].split(",")[0])
+        elif kw == "SOLID SECTION":
+            sections.append((opts["ELSET"], opts["MATERIAL"]))
+        elif kw == "FREQUENCY":
+            nfreq = int(float(data[0].split(",")[0])) if data and data[0] else None
+    if not nodes or not elems:
+        raise InputError("mesh", f"{path}: no *NODE or no C3D10/C3D4 *ELEMENT found")
+    ids = np.array(sorted(nodes))
+    index = {nid: i for i, nid in enumerate(ids)}
+    points = np.array([nodes[i] for i in ids])
+    cells, tags, field_data, materials = [], [], {}, {}
+    elem_tag: dict[int, int] = {}
+    for k, (es, mname) in enumerate(sections or [(es, None) for es in elsets]):
+        name = alias.get(es, es)
+        field_data[name] = np.array([k + 1, 3])
+        for e in elsets.get(es, []):
+            elem_tag[e] = k + 1
+        if mname is not None:
+            m = mats.get(mname)
+            if m is None or {"E", "nu", "rho"} - set(m):
+                raise InputError("mesh", f"{path}: material {mname!r} needs *ELASTIC and *DENSITY")
+            materials[part_key(name)] = InpMaterial(alias.get(mname, mname), m["rho"], m["E"],
+                                                    m["nu"])
+    for ctype, rows in elems.items():
+        cells.append((ctype, np.array([[index[n] for n in r] for _, r in rows], dtype=np.int64)))
+        tags.append(np.array([elem_tag.get(e, 0) for e, _ in rows], dtype=np.int64))
+    node_sets = {alias.get(k[:-2] if k.endswith("_N") else k, k): np.array([index[n] for n in v if n in index], dtype=np.int64)
+                 for k, v in nsets.items()}
+    mesh = meshio.Mesh(points, cells, cell_data={"gmsh:physical": tags}, field_data=field_data)
+    return InpModel(mesh, materials, node_sets, nfreq)
