@@ -1,6 +1,8 @@
 """DOE engine benchmark: the thesis's 52-run, 6-factor central composite data (Table 4.2 with
 8 centre replicates), quadratic model, Box-Cox search and every statistic (ANOVA, coefficients
-with CI and VIF, PRESS, fit summary, equation in actual units). Goal <= 1 s."""
+with CI and VIF, PRESS, fit summary, equation in actual units). Goal <= 1 s. And a two-response
+desirability optimization over the same 6 factors (Ts^-0.5 2FI minimized, Cp^1.47 quadratic in
+a range), goal <= 5 s."""
 
 from __future__ import annotations
 
@@ -25,8 +27,22 @@ def one_analysis(table) -> dict:
     return a.to_dict()  # forces every lazy statistic
 
 
+def one_optimization(table):
+    from synchrofem.doe.desirability import Goal, optimize_desirability
+
+    an = {"Ts_s": analyze(table, FACTORS, "Ts_s", transform=-0.5, model="2fi",
+                          center_replicates=8),
+          "Cp_MPa": analyze(table, FACTORS, "Cp_MPa", transform=1.47, model="quadratic",
+                            center_replicates=8)}
+    goals = [Goal("Ts_s", "minimize", 0.2, 2.0), Goal("Cp_MPa", "in_range", 0.0, 30.0)]
+    return optimize_desirability(an, goals)
+
+
 def run() -> list[dict]:
     table = read_table(_data_path())
+    t0 = time.perf_counter()
+    one_optimization(table)
+    t_opt = time.perf_counter() - t0
     one_analysis(table)  # warm-up (imports, caches)
     reps = 5
     t0 = time.perf_counter()
@@ -34,4 +50,6 @@ def run() -> list[dict]:
         one_analysis(table)
     dt = (time.perf_counter() - t0) / reps
     return [{"name": "doe 52-run 6-factor quadratic + Box-Cox + all statistics", "value": dt,
-             "unit": "s", "goal": "<= 1 s", "command": "python -m synchrofem.bench doe"}]
+             "unit": "s", "goal": "<= 1 s", "command": "python -m synchrofem.bench doe"},
+            {"name": "doe desirability optimum, 2 responses x 6 factors", "value": t_opt,
+             "unit": "s", "goal": "<= 5 s", "command": "python -m synchrofem.bench doe"}]

@@ -11,10 +11,11 @@ from synchrofem.store import to_json
 
 def _design(args) -> int:
     from synchrofem.doe.coding import factors_from_catalog
-    from synchrofem.doe.designs import ccd_design
+    from synchrofem.doe.designs import ccd_design, thesis_alpha
 
     facs = factors_from_catalog(args.study, sensitivity=args.sensitivity)
-    d = ccd_design(facs, alpha=args.alpha, n_center=args.center, seed=args.seed,
+    alpha = thesis_alpha(facs) if args.alpha == "practical" else args.alpha
+    d = ccd_design(facs, alpha=alpha, n_center=args.center, seed=args.seed,
                    fraction=None if args.full else "half", clip_axial=not args.no_clip)
     d.to_csv(args.out)
     print(f"{args.out}: {len(d)} runs, factors {[f.name for f in d.factors]}")
@@ -35,7 +36,8 @@ def _run(args) -> int:
     sim = AnalyticModel(args.study)
     store = Path(args.store) if args.store else Path(args.out).with_suffix(".store")
     res = run_design(rows, sim, store, engine=args.engine, workers=args.workers,
-                     scheduler=args.scheduler, progress=not args.quiet)
+                     scheduler=args.scheduler, progress=not args.quiet,
+                     retry_failed=args.retry_failed)
     write_table(args.out, results_table(rows, res, ["Ts_s", "Cp_MPa", "ALLFD_J"]))
     failed = sum(1 for r in res if r.error)
     print(f"{args.out}: {len(res)} runs ({sum(r.cached for r in res)} from the store "
@@ -43,18 +45,49 @@ def _run(args) -> int:
     return 1 if failed else 0
 
 
-def _analyze(args) -> int:
+def _split(text) -> list[str]:
+    return [x.strip() for x in (text or "").split(",") if x.strip()]
+
+
+def _per_response(value: str, response: str, what: str) -> str:
+    """``VALUE`` for every response or ``RESP=VALUE,RESP=VALUE`` (others: the ``*`` entry or
+    the default given first without a name)."""
+    if "=" not in value:
+        return value
+    table = {}
+    for item in _split(value):
+        k, _, v = item.partition("=")
+        if not v:
+            raise InputError(what, f"expected VALUE or RESPONSE=VALUE,..., got {value!r}")
+        table[k.strip()] = v.strip()
+    if response in table:
+        return table[response]
+    if "*" in table:
+        return table["*"]
+    raise InputError(what, f"no {what} given for response {response!r} in {value!r}")
+
+
+def _analysis(args, tab, response: str):
     from synchrofem.doe.analysis import analyze
     from synchrofem.doe.coding import factors_from_catalog
+
+    factors = _split(args.factors)
+    cats = _split(args.categorical)
+    specs = None
+    if args.study:  # the cone-angle level names come from the sensitivity DOE's definition
+        specs = factors_from_catalog(args.study) + (
+            factors_from_catalog(args.study, sensitivity=True) if "alpha" in factors else ())
+    return analyze(tab, factors, response,
+                   transform=_per_response(args.transform, response, "transform"),
+                   model=_per_response(args.model, response, "model"),
+                   center_replicates=args.center_replicates, categorical=cats, specs=specs,
+                   alpha=args.alpha)
+
+
+def _analyze(args) -> int:
     from synchrofem.doe.table import read_table
 
-    tab = read_table(args.table)
-    factors = [f.strip() for f in args.factors.split(",") if f.strip()]
-    specs = factors_from_catalog(args.study) if args.study else None
-    cats = [c.strip() for c in (args.categorical or "").split(",") if c.strip()]
-    a = analyze(tab, factors, args.response, transform=args.transform, model=args.model,
-                center_replicates=args.center_replicates, categorical=cats, specs=specs,
-                alpha=args.alpha)
+    a = _analysis(args, read_table(args.table), args.response)
     if args.report:
         from synchrofem.doe.report import write_report
 
@@ -72,6 +105,79 @@ def _analyze(args) -> int:
     return 0
 
 
+def _keyed(items, what: str, n_max: int = 1) -> dict[str, list[float]]:
+    out = {}
+    for item in items or ():
+        k, _, v = item.partition("=")
+        try:
+            vals = [float(x) for x in v.split(":")] if v else []
+        except ValueError:
+            vals = []
+        if not k.strip() or not (1 <= len(vals) <= n_max):
+            raise InputError(what, f"expected RESPONSE=NUMBER{'[:NUMBER]' if n_max > 1 else ''}"
+                             f", got {item!r}")
+        out[k.strip()] = vals
+    return out
+
+
+def _optimize(args) -> int:
+    from synchrofem.doe.desirability import optimize_desirability, parse_goal
+    from synchrofem.doe.table import read_table
+
+    if not args.goal:
+        raise InputError("goal", "give at least one --goal RESPONSE=min|max|target:T|range:L:U")
+    tab = read_table(args.table)
+    imp = _keyed(args.importance, "importance")
+    wts = _keyed(args.weight, "weight", n_max=2)
+    goals, analyses = [], {}
+    for spec in args.goal:
+        resp = spec.split("=", 1)[0].strip()
+        if resp in analyses:
+            raise InputError("goal", f"two goals for {resp!r}")
+        analyses[resp] = _analysis(args, tab, resp)
+        w = wts.get(resp, [1.0])
+        goals.append(parse_goal(spec, observed=analyses[resp].data.y,
+                                importance=imp.get(resp, [3.0])[0], weight=w[0],
+                                weight_high=w[-1]))
+    unknown = sorted((set(imp) | set(wts)) - set(analyses))
+    if unknown:
+        raise InputError("importance", f"no --goal for response(s) {unknown}")
+    fixed = {}
+    for item in args.fix or ():
+        k, _, v = item.partition("=")
+        if not v:
+            raise InputError("fix", f"expected FACTOR=LEVEL, got {item!r}")
+        fixed[k.strip()] = v.strip()
+    opt = optimize_desirability(analyses, goals, n_starts=args.starts, seed=args.seed,
+                                fixed=fixed)
+    out = {**opt.to_dict(), "models": {r: {"model": a.model, "transform": a.transform.name,
+                                           "lambda": a.transform.lam}
+                                       for r, a in analyses.items()}}
+    if args.json:
+        print(to_json(out))
+    else:
+        print(f"optimum D = {opt.D:.4f}")
+        for k, v in opt.point.items():
+            print(f"  {k} = {v:.6g}" if isinstance(v, float) else f"  {k} = {v}")
+        for g in goals:
+            print(f"  {g.response} = {opt.responses[g.response]:.6g} ({g.kind} "
+                  f"[{g.low:g}, {g.high:g}], d = {opt.desirabilities[g.response]:.4f}, "
+                  f"{analyses[g.response].model}, {analyses[g.response].transform.name})")
+    return 0
+
+
+def _analysis_options(a) -> None:
+    a.add_argument("table", help="CSV with factor and response columns")
+    a.add_argument("--factors", required=True, help="comma-separated factor columns")
+    a.add_argument("--center-replicates", type=int, default=None, metavar="N",
+                   help="count the centre-point row as N identical runs in total")
+    a.add_argument("--categorical", default=None, help="comma-separated categorical columns")
+    a.add_argument("--study", default=None,
+                   help="take the -1/+1 coding from this synchronizer's catalog factors")
+    a.add_argument("--alpha", type=float, default=0.05, help="significance level")
+    a.add_argument("--json", action="store_true", help="one JSON object on stdout")
+
+
 def register(sub) -> None:
     p = sub.add_parser("doe", help="design of experiments, response surfaces, ANOVA")
     s = p.add_subparsers(dest="doe_command", metavar="ACTION")
@@ -83,7 +189,8 @@ def register(sub) -> None:
                    help="the cone-angle DOE of Table 3.10 (5 factors x 3 angle levels)")
     d.add_argument("--seed", type=int, default=None, help="seed of the randomized run order")
     d.add_argument("--alpha", default="practical",
-                   help="axial distance: practical|rotatable|face|NUMBER (default practical)")
+                   help="axial distance: practical (k^(1/4), k counting the categorical factor as "
+                        "the thesis did)|rotatable|face|NUMBER (default practical)")
     d.add_argument("--center", type=int, default=1, help="centre points (default 1)")
     d.add_argument("--full", action="store_true", help="full instead of half factorial")
     d.add_argument("--no-clip", action="store_true", help="do not clip axial points to bounds")
@@ -99,24 +206,38 @@ def register(sub) -> None:
     r.add_argument("--workers", type=int, default=None, help="parallel workers")
     r.add_argument("--store", default=None, help="result store folder (default OUT.store/)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--retry-failed", action="store_true",
+                   help="recompute runs stored as failed (default: keep their recorded error)")
     r.add_argument("--out", required=True, help="output CSV (design + responses)")
     r.set_defaults(func=_run)
 
     a = s.add_parser("analyze", help="response-surface ANOVA of one response")
-    a.add_argument("table", help="CSV with factor and response columns")
-    a.add_argument("--factors", required=True, help="comma-separated factor columns")
+    _analysis_options(a)
     a.add_argument("--response", required=True, help="response column")
     a.add_argument("--transform", default="none",
                    help="none|boxcox|ln|sqrt|inverse|inverse-sqrt|LAMBDA (default none)")
     a.add_argument("--model", default="auto",
                    help="auto|linear|2fi|quadratic|cubic|reduced-2fi|reduced-quadratic")
-    a.add_argument("--center-replicates", type=int, default=None, metavar="N",
-                   help="count the centre-point row as N identical runs in total")
-    a.add_argument("--categorical", default=None, help="comma-separated categorical columns")
-    a.add_argument("--study", default=None,
-                   help="take the -1/+1 coding from this synchronizer's catalog factors")
-    a.add_argument("--alpha", type=float, default=0.05, help="significance level")
-    a.add_argument("--json", action="store_true", help="one JSON object on stdout")
     a.add_argument("--report", default=None, metavar="DIR",
                    help="write Markdown/CSV tables and every plot into DIR")
     a.set_defaults(func=_analyze)
+
+    o = s.add_parser("optimize", help="Derringer-Suich desirability optimum of fitted models")
+    _analysis_options(o)
+    o.add_argument("--goal", action="append", required=True, metavar="RESP=GOAL",
+                   help="RESP=min|max[:L:U], RESP=target:T[:L:U] or RESP=range:L:U "
+                        "(limits default to the observed range); repeat per response")
+    o.add_argument("--importance", action="append", metavar="RESP=R",
+                   help="importance r of a goal (default 3, Design-Expert's +++)")
+    o.add_argument("--weight", action="append", metavar="RESP=W[:W2]",
+                   help="desirability weight (target: below:above; default 1)")
+    o.add_argument("--transform", default="boxcox",
+                   help="none|boxcox|ln|...|LAMBDA, or RESP=T,RESP=T (default boxcox)")
+    o.add_argument("--model", default="auto",
+                   help="auto|linear|2fi|quadratic|..., or RESP=M,RESP=M (default auto)")
+    o.add_argument("--fix", action="append", metavar="FACTOR=LEVEL",
+                   help="hold a categorical factor at a level (default: search every level)")
+    o.add_argument("--starts", type=int, default=6,
+                   help="local searches per categorical level (default 6)")
+    o.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    o.set_defaults(func=_optimize)

@@ -138,21 +138,43 @@ class Analysis:
         return out
 
     # ---- prediction ---------------------------------------------------------------------------
+    @cached_property
+    def _column_units(self) -> np.ndarray:
+        """Per model column, the "unit" columns whose product it is (units: one per continuous
+        factor, L-1 effect codes per categorical factor, then a constant 1 used as padding);
+        the same Khatri-Rao order as :func:`~synchrofem.doe.terms.term_columns`."""
+        from itertools import product
+
+        offsets, j = {}, 0
+        for i, f in enumerate(self.data.factors):
+            m = len(f.levels) - 1 if f.categorical else 1
+            offsets[i] = list(range(j, j + m))
+            j += m
+        one = j
+        width = max([len(t) for t in self.terms] + [1])
+        rows = [list(combo) + [one] * (width - len(combo))
+                for t in self.terms for combo in product(*[offsets[i] for i in t])]
+        return np.array(rows, dtype=int)
+
     def _points_matrix(self, points: dict) -> np.ndarray:
         n = len(np.atleast_1d(next(iter(points.values()))))
-        blocks = {}
-        for i, f in enumerate(self.data.factors):
+        units = []
+        for f in self.data.factors:
             if f.name not in points:
                 raise InputError("points", f"missing factor {f.name!r}")
             v = np.broadcast_to(np.atleast_1d(points[f.name]), (n,))
             if f.categorical:
-                bad = [x for x in v if str(x) not in f.levels]
-                if bad:
-                    raise InputError(f.name, f"level {bad[0]!r} not among {list(f.levels)}")
-                blocks[i] = effect_coding([f.levels.index(str(x)) for x in v], len(f.levels))
+                try:
+                    idx = [f.levels.index(str(x)) for x in v]
+                except ValueError:
+                    bad = next(x for x in v if str(x) not in f.levels)
+                    raise InputError(f.name, f"level {bad!r} not among {list(f.levels)}") \
+                        from None
+                units.append(effect_coding(idx, len(f.levels)))
             else:
-                blocks[i] = code(np.asarray(v, dtype=float), f).reshape(n, 1)
-        return np.hstack([term_columns(t, blocks, n) for t in self.terms])
+                units.append(code(np.asarray(v, dtype=float), f).reshape(n, 1))
+        U = np.hstack(units + [np.ones((n, 1))])
+        return U[:, self._column_units].prod(axis=2)
 
     def predict(self, points: dict, scale: str = "original") -> np.ndarray:
         """Prediction at ``points`` (factor name -> actual values); ``scale="transformed"``

@@ -26,6 +26,14 @@ class DataSet:
     y: np.ndarray                        # raw response
     response: str
     n_dropped: int = 0                   # rows without a response (failed runs)
+    run: np.ndarray | None = None        # run order of each row (None: table order)
+
+    @property
+    def run_order(self) -> np.ndarray:
+        """Run number of each row: the table's ``run`` column when it has one, else 1..n in
+        table order; centre-point copies added by ``center_replicates`` are numbered after
+        the last real run (they were never run, so they have no place of their own)."""
+        return np.arange(1, self.n + 1) if self.run is None else self.run
 
     @property
     def n(self) -> int:
@@ -66,12 +74,14 @@ def _is_numeric(col) -> bool:
 
 
 def make_dataset(table: dict, factor_names, response: str, categorical=(), specs=None,
-                 center_replicates: int | None = None) -> DataSet:
+                 center_replicates: int | None = None, run_column: str = "run") -> DataSet:
     """Code the factor columns of ``table`` and pick the ``response`` column.
 
     ``specs``: optional Factor definitions by name (coding, categorical levels); ``categorical``:
     names of columns to treat as categorical even if numeric. ``center_replicates``: the centre
     row(s) (all continuous factors coded 0) are counted as that many identical runs in total.
+    ``run_column``: a numeric column holding the run order (not a factor or the response), used
+    by the residuals-vs-run plot.
     """
     factor_names = list(factor_names)
     if not factor_names:
@@ -135,6 +145,11 @@ def make_dataset(table: dict, factor_names, response: str, categorical=(), specs
     coded = np.column_stack(coded_cols)
     level_index = np.column_stack(level_cols)
     yv = np.asarray(table[response]).astype(float)
+    run = None
+    if run_column in table and run_column not in factor_names and run_column != response \
+            and _is_numeric(table[run_column]) \
+            and np.all(np.isfinite(np.asarray(table[run_column], dtype=float))):
+        run = np.asarray(table[run_column], dtype=float).astype(int)
     if center_replicates is not None:
         cont = [i for i, f in enumerate(factors) if not f.categorical]
         mask = np.all(np.abs(coded[:, cont]) < 1e-9, axis=1) if cont else np.zeros(len(yv), bool)
@@ -143,6 +158,10 @@ def make_dataset(table: dict, factor_names, response: str, categorical=(), specs
                              "at the middle of their -1/+1 levels) in the table")
         reps = replicate_rows({"c": coded, "l": level_index, "y": yv}, mask,
                               int(center_replicates))
+        n_real = len(yv)
         coded, level_index, yv = reps["c"], reps["l"], reps["y"]
+        if run is not None:
+            extra = len(yv) - n_real
+            run = np.concatenate([run, run.max() + 1 + np.arange(extra)])
     return DataSet(factors=tuple(factors), coded=coded, level_index=level_index, y=yv,
-                   response=response, n_dropped=n_dropped)
+                   response=response, n_dropped=n_dropped, run=run)

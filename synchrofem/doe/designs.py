@@ -221,9 +221,17 @@ def thesis_design(synchronizer: str = "SC-74", seed: int | None = None,
     ``sensitivity`` the 5-factor CCD crossed with the 3 cone-angle levels (81 runs)."""
     from synchrofem.doe.coding import factors_from_catalog
 
-    return ccd_design(factors_from_catalog(synchronizer, sensitivity=sensitivity), seed=seed)
+    facs = factors_from_catalog(synchronizer, sensitivity=sensitivity)
+    return ccd_design(facs, alpha=thesis_alpha(facs), seed=seed)
+
+
+def thesis_alpha(factors) -> float:
+    """The thesis's practical alpha: k^(1/4) with k counting *every* factor, the categorical
+    cone angle included -- Table 3.10's min/max (e.g. Fapp 473.966 / 1726.03 = 1100 -/+ 1.565 x
+    400) are the 6-factor extremes of Table 3.7, not 5^(1/4) = 1.495 ones."""
+    return ccd_alpha(len(factors))
 
 
 __all__ = ["full_factorial", "fractional_factorial", "half_fraction_generators", "ccd_alpha",
            "axial_points", "center_points", "central_composite", "clip", "run_order", "Design",
-           "make_design", "ccd_design", "thesis_design"]
+           "make_design", "ccd_design", "thesis_design", "thesis_alpha"]

@@ -69,48 +69,141 @@ def overall(ds: list[np.ndarray], importances) -> np.ndarray:
     return D ** (1.0 / r.sum())
 
 
+def parse_goal(spec: str, observed=None, importance: float = 3.0, weight: float = 1.0,
+               weight_high: float = 1.0) -> Goal:
+    """``RESP=min|max[:L:U]``, ``RESP=target:T[:L:U]`` or ``RESP=range:L:U``. Limits not given
+    are the observed range of the response (``observed``: its values), as in Design-Expert."""
+    if "=" not in spec:
+        raise InputError("goal", f"expected RESPONSE=min|max|target:T|range:L:U, got {spec!r}")
+    resp, rhs = (x.strip() for x in spec.split("=", 1))
+    parts = [x.strip() for x in rhs.split(":")]
+    kind = {"min": "minimize", "minimize": "minimize", "max": "maximize",
+            "maximize": "maximize", "target": "target", "range": "in_range",
+            "in_range": "in_range"}.get(parts[0].lower())
+    if kind is None:
+        raise InputError("goal", f"{spec!r}: kind must be min|max|target|range")
+    try:
+        nums = [float(x) for x in parts[1:]]
+    except ValueError:
+        raise InputError("goal", f"{spec!r}: limits must be numbers") from None
+    target = None
+    if kind == "target":
+        if not nums:
+            raise InputError("goal", f"{spec!r}: give the target, target:T[:L:U]")
+        target, nums = nums[0], nums[1:]
+    if kind == "in_range" and len(nums) != 2:
+        raise InputError("goal", f"{spec!r}: give both limits, range:L:U")
+    if len(nums) not in (0, 2):
+        raise InputError("goal", f"{spec!r}: give both limits L:U or none")
+    if nums:
+        low, high = nums
+    else:
+        if observed is None or not np.any(np.isfinite(np.asarray(observed, dtype=float))):
+            raise InputError("goal", f"{spec!r}: no observed values for default limits")
+        obs = np.asarray(observed, dtype=float)
+        low, high = float(np.nanmin(obs)), float(np.nanmax(obs))
+    return Goal(resp, kind, low, high, target=target, weight=weight, weight_high=weight_high,
+                importance=importance)
+
+
+def shortfall(y, goal: Goal) -> np.ndarray:
+    """How far (in units of U - L) ``y`` is from where the goal's desirability is > 0."""
+    y = np.asarray(y, dtype=float)
+    span = goal.high - goal.low
+    below = np.maximum(goal.low - y, 0.0) / span
+    above = np.maximum(y - goal.high, 0.0) / span
+    if goal.kind == "maximize":
+        return below + (y <= goal.low) * 1e-9
+    if goal.kind == "minimize":
+        return above + (y >= goal.high) * 1e-9
+    return below + above
+
+
 @dataclass(frozen=True)
 class Optimum:
     point: dict
     responses: dict
     desirabilities: dict
     D: float
+    goals: tuple = ()
+
+    def to_dict(self) -> dict:
+        return {"point": self.point, "responses": self.responses,
+                "desirabilities": self.desirabilities, "D": self.D,
+                "goals": [vars(g) for g in self.goals]}
 
 
-def optimize_desirability(analyses: dict, goals: list[Goal], n_starts: int = 20,
-                          seed: int = 0, fixed: dict | None = None) -> Optimum:
+def optimize_desirability(analyses: dict, goals: list[Goal], n_starts: int = 6,
+                          seed: int = 0, fixed: dict | None = None,
+                          n_sample: int = 2000) -> Optimum:
     """Maximize D over the coded cube [-1, 1]^k of the continuous factors shared by the
-    ``analyses`` (response name -> Analysis); categorical factors at ``fixed`` levels."""
+    ``analyses`` (response name -> Analysis), for every level combination of the categorical
+    factors not ``fixed`` (name -> level), the best kept.
+
+    The objective is evaluated at once on the centre, the design points and ``n_sample``
+    random points (``seed``); bounded Powell searches start from the ``n_starts`` best of them.
+    Where D = 0 the objective is the total shortfall of the goals (> 0), so a search started
+    in an infeasible corner still moves towards the region where every desirability is
+    positive."""
+    from itertools import product
+
     missing = [g.response for g in goals if g.response not in analyses]
     if missing:
         raise InputError("goal", f"no analysis for response(s) {missing}")
+    if not goals:
+        raise InputError("goal", "give at least one goal")
     first = next(iter(analyses.values()))
+    names = [f.name for f in first.data.factors]
+    for g in goals:
+        other = [f.name for f in analyses[g.response].data.factors]
+        if other != names:
+            raise InputError("goal", f"{g.response}: analysed on factors {other}, not {names}")
     facs = [f for f in first.data.factors if not f.categorical]
+    cats = [f for f in first.data.factors if f.categorical]
     fixed = dict(fixed or {})
-    for f in first.data.factors:
-        if f.categorical and f.name not in fixed:
-            fixed[f.name] = f.levels[0]
+    for k, v in fixed.items():
+        f = next((c for c in cats if c.name == k), None)
+        if f is None or v not in f.levels:
+            raise InputError("fixed", f"{k}={v!r}: not a categorical factor level "
+                             f"({ {c.name: list(c.levels) for c in cats} })")
+    weights = [g.importance for g in goals]
 
-    def point(z):
-        p = {f.name: np.array([f.centre + zi * f.half_range]) for f, zi in zip(facs, z)}
-        p.update({k: np.array([v], dtype=object) for k, v in fixed.items()})
+    def point(z, levels):
+        p = {f.name: np.atleast_1d(f.centre + np.asarray(zi) * f.half_range)
+             for f, zi in zip(facs, z)}
+        n = len(next(iter(p.values()))) if p else 1
+        p.update({k: np.full(n, v, dtype=object) for k, v in levels.items()})
         return p
 
-    def D_of(z):
-        p = point(z)
-        ds = [desirability(analyses[g.response].predict(p), g) for g in goals]
-        return float(overall(ds, [g.importance for g in goals])[0])
+    def evaluate(z, levels):
+        p = point(z, levels)
+        ys = [analyses[g.response].predict(p) for g in goals]
+        D = overall([desirability(y, g) for y, g in zip(ys, goals)], weights)
+        short = sum(shortfall(y, g) for y, g in zip(ys, goals))
+        bad = ~np.all(np.isfinite(np.array(ys)), axis=0)
+        return np.where(bad, 1e6, np.where(D > 0, -D, short))
 
     rng = np.random.default_rng(seed)
+    design_z = first.data.coded[:, [i for i, f in enumerate(first.data.factors)
+                                    if not f.categorical]]
     best = None
-    for z0 in rng.uniform(-1, 1, size=(n_starts, len(facs))):
-        res = optimize.minimize(lambda z: -D_of(z), z0, method="Powell",
-                                bounds=[(-1, 1)] * len(facs), options={"xtol": 1e-4})
-        if best is None or res.fun < best.fun:
-            best = res
-    z = np.clip(best.x, -1, 1)
-    p = point(z)
+    for combo in product(*[[fixed[f.name]] if f.name in fixed else f.levels for f in cats]):
+        levels = dict(zip([f.name for f in cats], combo))
+        cand = np.vstack([np.zeros((1, len(facs))), np.clip(design_z, -1, 1),
+                          rng.uniform(-1, 1, size=(n_sample, len(facs)))])
+        obj = evaluate(cand.T, levels)
+        starts = cand[np.argsort(obj, kind="stable")[:max(n_starts, 1)]]
+        for z0 in starts:
+            res = optimize.minimize(lambda z: float(evaluate(z, levels)[0]), z0,
+                                    method="Powell", bounds=[(-1, 1)] * len(facs),
+                                    options={"xtol": 1e-4, "ftol": 1e-9})
+            if best is None or res.fun < best[0]:
+                best = (float(res.fun), np.clip(res.x, -1, 1), levels)
+    _, z, levels = best
+    p = point(z, levels)
     resp = {g.response: float(analyses[g.response].predict(p)[0]) for g in goals}
     des = {g.response: float(desirability(resp[g.response], g)) for g in goals}
-    return Optimum(point={k: (float(v[0]) if k not in fixed else v[0]) for k, v in p.items()},
-                   responses=resp, desirabilities=des, D=D_of(z))
+    D = float(overall([np.array([des[g.response]]) for g in goals], weights)[0])
+    pt = {f.name: float(p[f.name][0]) for f in facs}
+    pt.update(levels)
+    return Optimum(point=pt, responses=resp, desirabilities=des, D=D, goals=tuple(goals))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from synchrofem.store import atomic_savefig, atomic_write_json, atomic_write_text
+from synchrofem.store import atomic_write_json, atomic_write_text
 
 
 def _g(v, digits=4):
@@ -87,8 +87,13 @@ def _csv(rows: list[dict]) -> str:
                                                   for k in keys) for r in rows]) + "\n"
 
 
-def write_report(a, outdir: str | Path, plots: bool = True) -> list[Path]:
-    """Write report.md, anova.csv, coefficients.csv, analysis.json and the plots."""
+def write_report(a, outdir: str | Path, plots: bool = True,
+                 reference: dict | None = None) -> list[Path]:
+    """Write ``R_report.md``, ``R_anova.csv``, ``R_coefficients.csv``, ``R_fit_statistics.csv``,
+    ``R_analysis.json`` and the plot data (:func:`~synchrofem.doe.plotdata.write_plot_data`);
+    with ``plots``, draw the figures *from those files* (the same call ``figures`` makes)."""
+    from synchrofem.doe.plotdata import write_plot_data
+
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     resp = a.data.response
@@ -106,38 +111,12 @@ def write_report(a, outdir: str | Path, plots: bool = True) -> list[Path]:
                                      _csv([vars(r) for r in a.fit.anova])))
     written.append(atomic_write_text(out / f"{resp}_coefficients.csv",
                                      _csv([vars(c) for c in a.coefficients])))
+    written.append(atomic_write_text(out / f"{resp}_fit_statistics.csv", _csv(
+        [{"statistic": k, "value": v} for k, v in a.fit.fit_statistics().items()])))
     written.append(atomic_write_json(out / f"{resp}_analysis.json", a.to_dict()))
+    written += write_plot_data(a, out, reference=reference)
     if plots:
-        written += write_plots(a, out)
+        from synchrofem.doe.plots import draw_plots
+
+        written += draw_plots(out, resp)
     return written
-
-
-def write_plots(a, out: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from synchrofem.doe import plots as P
-
-    resp = a.data.response
-    paths = []
-    fig, axs = plt.subplots(2, 3, figsize=(13, 8))
-    for ax, (name, fn) in zip(axs.ravel(), P.DIAGNOSTICS.items()):
-        fn(a, ax)
-    fig.tight_layout()
-    paths.append(atomic_savefig(fig, out / f"{resp}_diagnostics.png", dpi=90))
-    plt.close(fig)
-    cont = [f for f in a.data.factors if not f.categorical]
-    if len(cont) >= 2:
-        # the two factors with the largest main-effect coefficients
-        main = {c.term.split("-", 1)[1]: abs(c.estimate) for c in a.coefficients
-                if "-" in c.term and c.term.split("-", 1)[1] in {f.name for f in cont}}
-        x, y = sorted(main, key=main.get, reverse=True)[:2] if len(main) >= 2 else \
-            (cont[0].name, cont[1].name)
-        fig, ax = plt.subplots(figsize=(6, 5))
-        P.contour(a, ax, x, y)
-        fig.tight_layout()
-        paths.append(atomic_savefig(fig, out / f"{resp}_contour.png", dpi=90))
-        plt.close(fig)
-    return paths

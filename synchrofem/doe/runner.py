@@ -162,23 +162,39 @@ def _source_version(module) -> str:
     return hashlib.sha256(inspect.getsource(module).encode()).hexdigest()[:12]
 
 
+def cone_angle_levels(synchronizer: str = "SC-74") -> tuple[tuple[str, float], ...]:
+    """Levels of the categorical cone-angle factor of the sensitivity DOE (Table 3.10):
+    ``min`` / ``nominal`` / ``max`` = alpha - tol, alpha, alpha + tol (rad), with the catalog's
+    ``cone_half_angle`` and ``cone_half_angle_tolerance`` (the thesis gives neither)."""
+    from synchrofem import catalog
+
+    syn = catalog.load(synchronizer)
+    a, tol = syn.a("cone_half_angle"), syn.a("cone_half_angle_tolerance")
+    return (("min", a - tol), ("nominal", a), ("max", a + tol))
+
+
 @dataclass(frozen=True)
 class AnalyticModel:
     """``synchrofem.synctime.evaluate`` as a DOE simulator: responses Ts_s, Cp_MPa, ALLFD_J.
     ``alpha`` (a categorical cone-angle level) maps to ``half_angle_rad`` through
-    ``half_angles_rad`` (level -> rad). Version = hash of synctime's and design's source, so a
-    changed model never reuses old results."""
+    ``half_angles_rad`` (level -> rad; default :func:`cone_angle_levels` of the catalog).
+    Version = hash of synctime's and design's source and of the level table, so a changed
+    model or tolerance never reuses old results."""
 
     synchronizer: str = "SC-74"
     half_angles_rad: tuple[tuple[str, float], ...] = ()
     name: str = "analytic"
 
     @property
+    def angle_levels(self) -> tuple[tuple[str, float], ...]:
+        return self.half_angles_rad or cone_angle_levels(self.synchronizer)
+
+    @property
     def version(self) -> str:
         from synchrofem import design, synctime
 
         return _source_version(synctime) + _source_version(design) + \
-            params_hash((self.synchronizer, self.half_angles_rad), 8)
+            params_hash((self.synchronizer, self.angle_levels), 8)
 
     def __call__(self, factors: dict) -> dict:
         import warnings
@@ -188,7 +204,7 @@ class AnalyticModel:
         kw = {}
         for k, v in factors.items():
             if k == "alpha":
-                table = dict(self.half_angles_rad)
+                table = dict(self.angle_levels)
                 if v not in table:
                     raise InputError("alpha", f"no half-angle for level {v!r}; known {list(table)}")
                 kw["half_angle_rad"] = table[v]

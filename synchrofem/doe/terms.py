@@ -99,7 +99,7 @@ def term_columns(term: tuple[int, ...], blocks: dict[int, np.ndarray], n: int) -
     out = np.ones((n, 1))
     for i in term:
         b = blocks[i]
-        out = (out[:, :, None] * b[:, None, :]).reshape(n, -1)
+        out = out * b if b.shape[1] == 1 else (out[:, :, None] * b[:, None, :]).reshape(n, -1)
     return out
 
 
