@@ -45,7 +45,7 @@ def write_table(path: str | Path, columns: dict) -> Path:
         for c in names:
             v = columns[c][i]
             if isinstance(v, (float, np.floating)):
-                row.append("" if np.isnan(v) else repr(float(v)))
+                row.append("" if np.isnan(v) else f"{float(v):.15g}")  # no float noise
             elif isinstance(v, (np.integer,)):
                 row.append(str(int(v)))
             else:
