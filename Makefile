@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed-stamp
 # Studies that `make study` runs (each is studies/<name>.toml; results in results/<name>/).
 STUDIES := analytic shift doe_analytic
 
-.PHONY: setup test study study-analytic study-shift study-modal study-mbd study-doe-analytic \
+.PHONY: setup test study study-analytic study-shift study-modal study-doe-analytic \
         bench figures meshes assumptions clean
 
 setup: $(STAMP)
@@ -34,9 +34,6 @@ study-shift: setup
 
 study-modal: setup
 	$(SF) study studies/modal.toml
-
-study-mbd: setup
-	$(SF) study studies/mbd.toml
 
 study-doe-analytic: setup
 	$(SF) study studies/doe_analytic.toml
