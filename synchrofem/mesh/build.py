@@ -1,0 +1,132 @@
+"""gmsh session per build, size field, second-order tetrahedral meshing, quality report.
+
+Every build runs in its own gmsh model (initialised here when gmsh is not, finalised again
+afterwards), so no gmsh state leaks between calls. Meshing is single-threaded and uses fixed
+algorithms, so the output is deterministic.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+from dataclasses import dataclass
+
+import gmsh
+import numpy as np
+
+from synchrofem.errors import InputError
+
+# Documented quality threshold (docs/geometry.md): the minimum scaled Jacobian (gmsh minSICN)
+# of every tetra10 must be at least this; below it meshing is an error.
+MIN_SICN = 0.05
+
+_counter = itertools.count()
+
+
+class MeshError(RuntimeError):
+    """gmsh failed, produced an empty mesh or a mesh below the quality threshold."""
+
+    def __init__(self, part: str, message: str):
+        self.part = part
+        super().__init__(f"{part}: {message}")
+
+
+@contextlib.contextmanager
+def session(name: str):
+    """A fresh gmsh model for one build; removed (and gmsh finalised if we started it) after."""
+    own = not gmsh.isInitialized()
+    if own:
+        gmsh.initialize(interruptible=False)
+    previous = gmsh.model.getCurrent() if not own else None
+    gmsh.model.add(f"{name}-{next(_counter)}")
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.option.setNumber("General.Verbosity", 1)
+    try:
+        yield
+    finally:
+        gmsh.model.remove()
+        if own:
+            gmsh.finalize()
+        elif previous:
+            gmsh.model.setCurrent(previous)
+
+
+@dataclass(frozen=True)
+class Quality:
+    """gmsh minSICN (scaled Jacobian) statistics and the worst aspect ratio of the tetra10."""
+
+    n_nodes: int
+    n_tetra: int
+    n_triangles: int
+    min_sicn: float
+    p01_sicn: float
+    worst_aspect_ratio: float
+    threshold_min_sicn: float = MIN_SICN
+
+
+def apply_size_field(size: float, refine_surfaces: list[int], refine_factor: float = 0.6):
+    gmsh.option.setNumber("Mesh.MeshSizeMax", size)
+    gmsh.option.setNumber("Mesh.MeshSizeMin", size * 0.1)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 8)
+    gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
+    if refine_surfaces:
+        f = gmsh.model.mesh.field
+        d = f.add("Distance")
+        f.setNumbers(d, "SurfacesList", sorted(set(refine_surfaces)))
+        f.setNumber(d, "Sampling", 8)
+        t = f.add("Threshold")
+        f.setNumber(t, "InField", d)
+        f.setNumber(t, "SizeMin", size * refine_factor)
+        f.setNumber(t, "SizeMax", size)
+        f.setNumber(t, "DistMin", size * 0.5)
+        f.setNumber(t, "DistMax", size * 1.5)
+        f.setAsBackgroundMesh(t)
+
+
+def generate(part: str, size: float, refine: list[int]) -> None:
+    """Second-order tetrahedra; raises MeshError naming ``part`` on any gmsh failure."""
+    gmsh.option.setNumber("General.NumThreads", 1)
+    gmsh.option.setNumber("Mesh.Algorithm", 6)
+    gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+    gmsh.option.setNumber("Mesh.RandomSeed", 1)
+    gmsh.option.setNumber("Mesh.Optimize", 1)
+    gmsh.option.setNumber("Mesh.OptimizeNetgen", 1)
+    gmsh.option.setNumber("Mesh.ElementOrder", 2)
+    gmsh.option.setNumber("Mesh.HighOrderOptimize", 2)
+    gmsh.option.setNumber("Mesh.SecondOrderLinear", 0)
+    gmsh.option.setNumber("Mesh.SaveAll", 0)
+    apply_size_field(size, refine)
+    try:
+        gmsh.model.mesh.generate(3)
+    except Exception as exc:  # gmsh raises plain Exception
+        raise MeshError(part, f"gmsh failed: {exc}") from None
+
+
+def quality(part: str) -> Quality:
+    types, tags, nodes = gmsh.model.mesh.getElements(3)
+    if not len(types) or sum(len(t) for t in tags) == 0:
+        raise MeshError(part, "gmsh produced no volume elements (empty mesh)")
+    et = np.concatenate(tags)
+    sicn = np.asarray(gmsh.model.mesh.getElementQualities(et, "minSICN"))
+    gamma = np.asarray(gmsh.model.mesh.getElementQualities(et, "gamma"))
+    ntags, _, _ = gmsh.model.mesh.getNodes()
+    t2, tt2, _ = gmsh.model.mesh.getElements(2)
+    q = Quality(n_nodes=len(ntags), n_tetra=len(et), n_triangles=int(sum(len(t) for t in tt2)),
+                min_sicn=float(sicn.min()), p01_sicn=float(np.percentile(sicn, 1)),
+                worst_aspect_ratio=float(1.0 / max(gamma.min(), 1e-12)))
+    if q.min_sicn < MIN_SICN:
+        raise MeshError(part, f"mesh quality below threshold: min SICN {q.min_sicn:.3g} < "
+                        f"{MIN_SICN} (try a smaller size)")
+    return q
+
+
+def add_groups(groups: dict[str, list[int]], dim: int) -> None:
+    for name, tags in sorted(groups.items()):
+        if tags:
+            gmsh.model.addPhysicalGroup(dim, sorted(set(tags)), name=name)
+
+
+def check_size(size: float) -> float:
+    if not (1e-4 <= size <= 0.05):
+        raise InputError("size_m", f"must be in [0.0001, 0.05] m (0.1-50 mm), got {size:g}")
+    return size

@@ -1,0 +1,51 @@
+"""Mesh files: ParaView output (.vtu / .xdmf with part_id and surface_id cell data), the
+CalculiX/Abaqus deck (through the FE engineer's :mod:`synchrofem.mesh.abaqus`) and the
+mass-properties JSON."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from synchrofem.store import atomic_write_json
+
+
+def paraview_mesh(mesh: meshio.Mesh) -> meshio.Mesh:
+    """tetra10/triangle6 blocks with integer cell data part_id (volumes) and surface_id."""
+    cells, part_id, surf_id = [], [], []
+    dims = {int(t): int(d) for t, d in mesh.field_data.values()}
+    for blk, phys in zip(mesh.cells, mesh.cell_data["gmsh:physical"]):
+        if blk.type not in ("tetra10", "triangle6"):
+            continue
+        cells.append((blk.type, blk.data))
+        is_vol = blk.type == "tetra10"
+        part_id.append(np.where(is_vol, phys, 0).astype(np.int32))
+        surf_id.append(np.where(is_vol, 0, phys).astype(np.int32))
+    _ = dims
+    return meshio.Mesh(mesh.points, cells, cell_data={"part_id": part_id, "surface_id": surf_id},
+                       field_data=mesh.field_data)
+
+
+def write_outputs(result, syn, out: Path, inp: bool = True) -> dict[str, Path]:
+    """Copy the .msh and write .vtu, .xdmf, .inp and mass_properties.json into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {"msh": out / "mesh.msh", "vtu": out / "mesh.vtu", "xdmf": out / "mesh.xdmf",
+             "mass_properties": out / "mass_properties.json"}
+    shutil.copyfile(result.path, paths["msh"])
+    pv = paraview_mesh(result.mesh)
+    pv.write(paths["vtu"])
+    try:  # meshio's XDMF writer imports h5py even for XML data; optional
+        import h5py  # noqa: F401
+        meshio.xdmf.write(paths["xdmf"], pv, data_format="XML")
+    except ImportError:
+        paths.pop("xdmf")
+    if inp:
+        from synchrofem.mesh.abaqus import write_inp
+        mats = {k: syn.materials[m] for k, m in result.materials.items()}
+        paths["inp"] = write_inp(out / "mesh.inp", result.mesh, mats, frequency_modes=10,
+                                 heading=f"synchrofem {syn.name}")
+    atomic_write_json(paths["mass_properties"], result.mass_properties)
+    return paths

@@ -1,0 +1,70 @@
+"""Mass-properties report: every part of the three synchronizers, computed from the meshed
+assemblies (neutral, nominal backlash) vs Table 3.3; CSV + Markdown table + PNG renders."""
+
+from __future__ import annotations
+
+import csv
+import io
+from pathlib import Path
+
+from synchrofem import catalog
+from synchrofem.store import atomic_write_text
+
+FIELDS = ("synchronizer", "name", "thesis_part", "material", "confidence", "mass_kg",
+          "thesis_mass_kg", "mass_dev_pct", "Ixx_kg_m2", "thesis_Ixx_kg_m2", "Ixx_dev_pct",
+          "Iyy_kg_m2", "thesis_Iyy_kg_m2", "Iyy_dev_pct")
+
+
+def rows(detail: str = "axisym"):
+    from synchrofem.mesh import assembly_mesh
+    out = []
+    for name in catalog.names():
+        res = assembly_mesh(name, "neutral", "nom", detail)
+        for e in res.mass_properties:
+            out.append({"synchronizer": name, "name": e["name"], "thesis_part": e["thesis_part"],
+                        "material": e["material"], "confidence": e["confidence"],
+                        "mass_kg": e["mass_kg"], "thesis_mass_kg": e["thesis_mass_kg"],
+                        "mass_dev_pct": 100 * e["mass_deviation"], "Ixx_kg_m2": e["Ixx"],
+                        "thesis_Ixx_kg_m2": e["thesis_Ixx"], "Ixx_dev_pct": 100 * e["Ixx_deviation"],
+                        "Iyy_kg_m2": e["Iyy"], "thesis_Iyy_kg_m2": e["thesis_Iyy"],
+                        "Iyy_dev_pct": 100 * (e["Iyy"] / e["thesis_Iyy"] - 1)})
+    return out
+
+
+def markdown(rs) -> str:
+    lines = ["| synchronizer | part | material | conf. | mass kg (thesis) | dev % | Ixx 1e-3 kg m^2 (thesis) | dev % | Iyy 1e-3 kg m^2 (thesis) | dev % |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rs:
+        lines.append(f"| {r['synchronizer']} | {r['name']} | {r['material']} | {r['confidence']} | "
+                     f"{r['mass_kg']:.4g} ({r['thesis_mass_kg']:.4g}) | {r['mass_dev_pct']:+.1f} | "
+                     f"{r['Ixx_kg_m2'] * 1e3:.4g} ({r['thesis_Ixx_kg_m2'] * 1e3:.4g}) | {r['Ixx_dev_pct']:+.1f} | "
+                     f"{r['Iyy_kg_m2'] * 1e3:.4g} ({r['thesis_Iyy_kg_m2'] * 1e3:.4g}) | {r['Iyy_dev_pct']:+.1f} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_report(out: Path, detail: str = "axisym", render: bool = True) -> list[Path]:
+    rs = rows(detail)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=FIELDS)
+    w.writeheader()
+    for r in rs:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    paths = [atomic_write_text(out / f"mass_properties_{detail}.csv", buf.getvalue()),
+             atomic_write_text(out / f"mass_properties_{detail}.md", markdown(rs))]
+    if render:
+        from synchrofem.mesh import assembly_mesh, part_mesh
+        from synchrofem.mesh.params import part_keys
+        from synchrofem.mesh.render import render as draw
+        for name in catalog.names():
+            for state in ("neutral", "engaged"):
+                r = assembly_mesh(name, state, "nom", detail)
+                paths.append(draw(r.mesh, out / f"{name}_assembly_{state}_{detail}.png",
+                                  f"{name} assembly, {state} ({detail})"))
+            syn = catalog.load(name)
+            for key in part_keys(syn):
+                if key in ("detent2", "detent3"):
+                    continue
+                r = part_mesh(name, key, detail)
+                paths.append(draw(r.mesh, out / f"{name}_{key}_{detail}.png",
+                                  f"{name} {key} ({detail})", cut_half=False))
+    return paths

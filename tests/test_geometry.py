@@ -1,0 +1,102 @@
+"""Geometry: closed-form mass properties, calibration to Table 3.3, bad input."""
+
+import math
+
+import pytest
+
+from geometry.profile import mass_properties, polygon
+from synchrofem import catalog
+from synchrofem.errors import InputError
+from synchrofem.mesh import params as P
+from synchrofem.mesh.calibrate import occ_mass_properties, with_values
+
+
+def test_annulus_closed_form():
+    ri, ro, L, rho = 0.02, 0.035, 0.012, 7800.0
+    prof = polygon(((0, ri), None), ((L, ri), None), ((L, ro), None), ((0, ro), None))
+    mp = mass_properties(prof, rho)
+    m = rho * math.pi * (ro ** 2 - ri ** 2) * L
+    assert mp["mass_kg"] == pytest.approx(m, rel=1e-12)
+    assert mp["Ixx"] == pytest.approx(m * (ro ** 2 + ri ** 2) / 2, rel=1e-12)
+    assert mp["Iyy"] == pytest.approx(m * ((ro ** 2 + ri ** 2) / 4 + L ** 2 / 12), rel=1e-12)
+    assert mp["x_c_m"] == pytest.approx(L / 2, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", catalog.names())
+def test_calibrated_parts_match_table_3_3(name):
+    """Every high/medium row within +-10 % in mass and polar inertia (exact CAD values)."""
+    syn = catalog.load(name)
+    checked = 0
+    for key in ("sleeve", "hub", "ring1", "clutch_body"):
+        row = syn.part(key)
+        if row.confidence == "low":
+            continue
+        mp = occ_mass_properties(syn, key)
+        assert mp["mass_kg"] == pytest.approx(row.mass_kg, rel=0.10), key
+        assert mp["Ixx_axis"] == pytest.approx(row.inertia_kg_m2[0], rel=0.10), key
+        checked += 1
+    assert checked >= 3
+
+
+def test_layout_uses_thesis_numbers():
+    syn = catalog.load("SC-74")
+    L = P.layout(syn)
+    assert L.cone_r == (0.037,)                        # Table 3.1
+    assert L.x_front == pytest.approx(0.00972)         # Table 3.4 sleeve-cone 1
+    assert L.x_cc == pytest.approx(0.01569)            # Table 3.4 cone 1-CBR
+    assert L.strut_r == pytest.approx(0.032)           # Table 3.4 detent 1
+    assert L.ball_r == pytest.approx(0.03976)          # Table 3.4 ball 1
+    assert L.n_teeth == syn.a("sleeve_teeth")          # mechanism.toml
+    assert L.ball_r + L.ball_radius == pytest.approx(L.r_st + syn.a("detent_groove_depth"))
+    # the three detents at 120 deg
+    d = sorted(L.angles)
+    assert d[1] - d[0] == pytest.approx(2 * math.pi / 3, abs=1e-3)
+
+
+def test_bore_not_below_outer_radius_is_an_error():
+    syn = catalog.load("SC-74")
+    bad = with_values(syn, {"hub_bore_radius": 0.05})
+    with pytest.raises(InputError, match="hub: hub_bore_radius"):
+        P.hub_params(bad)
+
+
+def test_tooth_count_that_does_not_fit():
+    syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 400})
+    with pytest.raises(InputError, match="sleeve_teeth"):
+        P.layout(syn)
+
+
+def test_overlapping_ring_teeth_backlash():
+    syn = with_values(catalog.load("SC-74"), {"ring_backlash_max": 0.004})
+    with pytest.raises(InputError, match="ring1: ring_backlash_max"):
+        P.layout(syn, "max")
+
+
+def test_unknown_part_and_state():
+    syn = catalog.load("SC-74")
+    with pytest.raises(InputError, match="ring3"):
+        P.part_params(syn, "ring3")
+    with pytest.raises(InputError, match="part"):
+        P.part_params(syn, "gear")
+    with pytest.raises(InputError, match="state"):
+        P.assembly_params(syn, "half")
+
+
+def test_full_detail_teeth_named_with_the_chamfer_angle(tmp_path, monkeypatch):
+    """Full detail (12 teeth to keep it fast): dog chamfer faces make the catalog angle beta
+    with the axis, i.e. their normals have |n_x| = sin(beta); flanks are named too."""
+    import numpy as np
+
+    import synchrofem.mesh as M
+    monkeypatch.setattr(M, "MESH_DIR", tmp_path)
+    syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 12})
+    res = M.part_mesh(syn, "clutch_body", detail="full", size_m=5e-3)
+    fd = res.mesh.field_data
+    assert "surf:clutch_body:dog_flanks" in fd
+    tri = res.region("surf:clutch_body:dog_chamfers")[:, :3]
+    p = res.mesh.points[tri]
+    n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    beta = syn.a("blocker_chamfer_angle")
+    assert len(tri) > 0
+    assert np.allclose(np.abs(n[:, 0]), math.sin(beta), atol=1e-6)
