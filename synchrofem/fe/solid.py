@@ -27,9 +27,11 @@ import meshio
 import numpy as np
 import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementTetP1, ElementTetP2, ElementVector, MeshTet1, MeshTet2, asm
+from skfem.assembly import Dofs
 from skfem.helpers import ddot, div, dot, sym_grad
 
 from synchrofem.errors import InputError
+from synchrofem.fe import heap, tetasm
 from synchrofem.fe.materials import lame
 from synchrofem.mesh.abaqus import part_key, volume_groups
 
@@ -137,11 +139,17 @@ def _skfem_mesh(points: np.ndarray, conn: np.ndarray, order: int):
 
 
 def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "part:",
-                default_material=None) -> SolidModel:
+                default_material=None, kernel: str = "numpy") -> SolidModel:
     """Assemble K and M of a tetrahedral mesh; ``materials`` maps part key -> material.
 
     A part without material raises ``InputError`` unless ``default_material`` is given.
+    ``kernel="numpy"`` (default) assembles with the vectorized kernel of
+    :mod:`synchrofem.fe.tetasm`; ``kernel="skfem"`` with scikit-fem's ``asm`` and the forms
+    :func:`stiffness` / :func:`mass` (the reference implementation; also fills ``basis``).
+    Both give the same matrices to rounding (tests/test_fe_perf_kernels.py).
     """
+    if kernel not in ("numpy", "skfem"):
+        raise InputError("kernel", f"must be numpy or skfem, got {kernel!r}")
     t0 = time.perf_counter()
     points = np.asarray(mesh.points, dtype=float)
     if points.shape[1] != 3:
@@ -155,34 +163,50 @@ def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "pa
         mats[k] = mat
     order = 2 if ctype == "tetra10" else 1
     skm, node_of_sdof = _skfem_mesh(points, conn, order)
-    elem = ElementVector(ElementTetP2() if order == 2 else ElementTetP1())
-    t1 = time.perf_counter()
-    kb = Basis(skm, elem, intorder=2 * (order - 1))
-    mb = Basis(skm, elem, intorder=2 * order)
+    scalar = ElementTetP2() if order == 2 else ElementTetP1()
+    elem = ElementVector(scalar)
     lam_mu = np.array([lame(mats[k]) for k in names])
     rho = np.array([float(mats[k].density_kg_m3) for k in names])
-    nq_k, nq_m = kb.X.shape[-1], mb.X.shape[-1]
-    lam = np.repeat(lam_mu[epart, 0][:, None], nq_k, axis=1)
-    mu = np.repeat(lam_mu[epart, 1][:, None], nq_k, axis=1)
-    rr = np.repeat(rho[epart][:, None], nq_m, axis=1)
-    t2 = time.perf_counter()
-    K = asm(stiffness, kb, lam=lam, mu=mu).tocsr()
-    t3 = time.perf_counter()
-    M = asm(mass, mb, rho=rr).tocsr()
-    t4 = time.perf_counter()
-    # global DOF of node component c: scalar dof s -> vector dofs from the basis
-    sdofs = np.arange(len(node_of_sdof))
-    nd = kb.nodal_dofs  # (3, n_vertices)
+    t1 = time.perf_counter()
+    dofs = Dofs(skm, elem)
+    kb = None
+    if kernel == "numpy":
+        sdofs = Dofs(skm, scalar).element_dofs.T                  # (E, nb) scalar nodes
+        # scikit-fem numbers vector DOFs 3 * scalar node + component, node-major per element
+        expect = (3 * sdofs[:, :, None] + np.arange(3)).reshape(len(sdofs), -1)
+        if not np.array_equal(dofs.element_dofs.T, expect):  # pragma: no cover - skfem change
+            raise RuntimeError("unexpected scikit-fem vector DOF numbering; use kernel='skfem'")
+        del expect
+        t2 = time.perf_counter()
+        K, M = tetasm.assemble(skm.doflocs.T, sdofs, scalar, lam_mu[epart, 0], lam_mu[epart, 1],
+                               rho[epart], stiffness_order=2 * (order - 1),
+                               mass_order=2 * order)
+        t3 = t4 = time.perf_counter()
+    else:
+        kb = Basis(skm, elem, intorder=2 * (order - 1))
+        mb = Basis(skm, elem, intorder=2 * order)
+        nq_k, nq_m = kb.X.shape[-1], mb.X.shape[-1]
+        lam = np.repeat(lam_mu[epart, 0][:, None], nq_k, axis=1)
+        mu = np.repeat(lam_mu[epart, 1][:, None], nq_k, axis=1)
+        rr = np.repeat(rho[epart][:, None], nq_m, axis=1)
+        t2 = time.perf_counter()
+        K = asm(stiffness, kb, lam=lam, mu=mu).tocsr()
+        t3 = time.perf_counter()
+        M = asm(mass, mb, rho=rr).tocsr()
+        t4 = time.perf_counter()
+    # global DOF of node component c: scalar dof s -> vector dofs
+    nd = dofs.nodal_dofs  # (3, n_vertices)
     vec = np.empty((len(node_of_sdof), 3), dtype=np.int64)
     nv = nd.shape[1]
     vec[:nv] = nd.T
     if order == 2:
-        vec[nv:] = kb.edge_dofs.T
+        vec[nv:] = dofs.edge_dofs.T
     dof_of_node = np.full((len(points), 3), -1, dtype=np.int64)
-    dof_of_node[node_of_sdof[sdofs]] = vec
+    dof_of_node[node_of_sdof] = vec
     part_nodes = {k: np.unique(conn[epart == i]) for i, k in enumerate(names)}
     timings = {"mesh_s": t1 - t0, "basis_s": t2 - t1, "stiffness_s": t3 - t2, "mass_s": t4 - t3}
-    timings["assembly_s"] = t4 - t0
+    heap.release()                  # assembly temporaries: back to the OS before the solver
+    timings["assembly_s"] = time.perf_counter() - t0
     return SolidModel(points, order, dof_of_node, epart, names, mats, part_nodes, K, M,
                       timings, kb)
 

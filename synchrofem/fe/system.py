@@ -41,6 +41,9 @@ class System:
         return self.T.shape[1]
 
     def reduced(self):
+        n, m = self.T.shape
+        if n == m and self.T.nnz == n and np.all(self.T.diagonal() == 1.0):
+            return self.K, self.M  # nothing eliminated: no copies (assembled symmetric)
         K = (self.T.T @ self.K @ self.T).tocsr()
         M = (self.T.T @ self.M @ self.T).tocsr()
         return (K + K.T) * 0.5, (M + M.T) * 0.5
@@ -137,10 +140,14 @@ class SystemBuilder:
         xyz = np.zeros((n, 3))
         kind = np.zeros(n, dtype=np.int64)
         body = np.full(n, -1, dtype=np.int64)
-        if self.solid is not None:
+        if self.solid is not None and not rows and n == self.ns:
+            K, M = self.solid.K, self.solid.M  # solid only: use its matrices as they are
+        elif self.solid is not None:
             s = self.solid
             K = K + sp.block_diag([s.K, sp.csr_matrix((n - self.ns, n - self.ns))], format="csr")
             M = M + sp.block_diag([s.M, sp.csr_matrix((n - self.ns, n - self.ns))], format="csr")
+        if self.solid is not None:
+            s = self.solid
             used = np.flatnonzero(s.dof_of_node[:, 0] >= 0)
             for c in range(3):
                 d = s.dof_of_node[used, c]

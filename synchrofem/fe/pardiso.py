@@ -1,0 +1,134 @@
+"""Thin ctypes binding of Intel MKL PARDISO for a symmetric matrix factorized once, solved often.
+
+``pypardiso`` (optional dependency) supplies MKL and finds ``mkl_rt``; its own ``solve`` is not
+used in the eigen-solver because every call (ARPACK calls it about a hundred times) checks the
+matrix again (``np.diff(indptr).all()``, a full ``array_equal`` of the stored copy or a SHA1 of
+all three CSR arrays) and converts ``indptr``/``indices`` to new 1-based int32 arrays, and its
+``factorize`` keeps a full copy of the matrix. Here the upper triangle is passed once, as
+zero-based int32 arrays kept alive by the object (``iparm[35] = 1``), the phases are called
+explicitly: 11 (analysis, METIS nested-dissection ordering), 22 (numerical factorization), 33
+(solve, any number of right-hand sides at once), -1 (release) on ``free()`` / garbage collection.
+
+Matrix types: 2 (real symmetric positive definite, Cholesky) or -2 (real symmetric indefinite,
+Bunch-Kaufman with pivot perturbation 1e-8 and up to 2 steps of iterative refinement). Both store
+only the upper triangle, half the memory of the nonsymmetric type 11.
+"""
+
+from __future__ import annotations
+
+import ctypes
+
+import numpy as np
+import scipy.sparse as sp
+
+_ERRORS = {-1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
+           -4: "zero pivot (matrix not positive definite / singular)", -5: "internal error",
+           -6: "preordering failed", -7: "diagonal matrix is singular", -8: "32-bit overflow",
+           -9: "not enough memory for OOC", -10: "error opening OOC files", -11: "OOC read/write"}
+
+
+def available() -> bool:
+    try:
+        import pypardiso  # noqa: F401
+    except Exception:  # pragma: no cover - optional dependency
+        return False
+    return True
+
+
+def _library():
+    import pypardiso
+
+    found = pypardiso.PyPardisoSolver().libmkl    # pypardiso's own search for mkl_rt
+    f = ctypes.CDLL(found._name).pardiso           # own handle: pypardiso's argtypes untouched
+    i32p = ctypes.POINTER(ctypes.c_int32)
+    f.argtypes = [ctypes.POINTER(ctypes.c_int64), i32p, i32p, i32p, i32p, i32p, ctypes.c_void_p,
+                  i32p, i32p, i32p, i32p, i32p, i32p, ctypes.c_void_p, ctypes.c_void_p, i32p]
+    f.restype = None
+    return f
+
+
+class PardisoFactor:
+    """Factorization of a symmetric sparse matrix ``A`` (full or upper triangle given; only the
+    upper triangle is read). ``solve(b)`` for b of shape (n,) or (n, k)."""
+
+    def __init__(self, A: sp.spmatrix, mtype: int = 2, *, ordering: int = 2, perm=None):
+        if mtype not in (2, -2):
+            raise ValueError("mtype must be 2 (SPD) or -2 (symmetric indefinite)")
+        U = sp.triu(A, format="csr") if not _is_upper(A) else sp.csr_matrix(A)
+        U.sum_duplicates()
+        U.sort_indices()
+        n = U.shape[0]
+        if np.any(np.diff(U.indptr) == 0):
+            raise ValueError("matrix has an empty row (no diagonal entry)")
+        self.n, self.mtype = n, mtype
+        self._data = np.ascontiguousarray(U.data, dtype=np.float64)
+        self._ia = np.ascontiguousarray(U.indptr, dtype=np.int32)
+        self._ja = np.ascontiguousarray(U.indices, dtype=np.int32)
+        del U
+        self._perm = None if perm is None else np.ascontiguousarray(perm, dtype=np.int32)
+        self._pt = np.zeros(64, dtype=np.int64)
+        self.iparm = np.zeros(64, dtype=np.int32)
+        ip = self.iparm
+        ip[0] = 1            # iparm supplied
+        ip[1] = ordering     # 2: METIS nested dissection
+        ip[4] = 0 if perm is None else 1     # user fill-in reducing permutation
+        ip[7] = 0 if mtype == 2 else 2       # iterative refinement steps
+        ip[9] = 13 if mtype == 2 else 8      # pivot perturbation 1e-13 / 1e-8
+        ip[17] = -1          # report nnz of the factor
+        ip[26] = 0           # no matrix checker (checked here once)
+        ip[34] = 1           # zero-based indices
+        self._f = _library()
+        self._call(11)
+        self._call(22)
+        self.factor_nnz = int(ip[17])
+        self.peak_memory_kb = int(max(ip[14], ip[15] + ip[16]))
+        self.perturbed_pivots = int(ip[13])
+        self.negative_eigenvalues = int(ip[22]) if mtype == -2 else 0
+
+    def _call(self, phase: int, b=None, x=None, nrhs: int = 1):
+        err = ctypes.c_int32(0)
+        i32 = ctypes.c_int32
+        nul = ctypes.c_void_p(0)
+        self._f(self._pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)), ctypes.byref(i32(1)),
+                ctypes.byref(i32(1)), ctypes.byref(i32(self.mtype)), ctypes.byref(i32(phase)),
+                ctypes.byref(i32(self.n)), self._data.ctypes.data_as(ctypes.c_void_p),
+                self._ia.ctypes.data_as(ctypes.POINTER(i32)),
+                self._ja.ctypes.data_as(ctypes.POINTER(i32)),
+                None if self._perm is None else self._perm.ctypes.data_as(ctypes.POINTER(i32)),
+                ctypes.byref(i32(nrhs)),
+                self.iparm.ctypes.data_as(ctypes.POINTER(i32)), ctypes.byref(i32(0)),
+                nul if b is None else b.ctypes.data_as(ctypes.c_void_p),
+                nul if x is None else x.ctypes.data_as(ctypes.c_void_p), ctypes.byref(err))
+        if err.value != 0:
+            raise RuntimeError(f"PARDISO phase {phase} failed: error {err.value} "
+                               f"({_ERRORS.get(err.value, 'unknown')})")
+
+    def solve(self, b) -> np.ndarray:
+        b = np.asarray(b, dtype=np.float64)
+        if b.shape[0] != self.n:
+            raise ValueError(f"right-hand side has {b.shape[0]} rows, matrix {self.n}")
+        if self._pt is None:
+            raise RuntimeError("factorization was freed")
+        bf = np.asfortranarray(b.reshape(self.n, -1))
+        x = np.empty_like(bf, order="F")
+        self._call(33, bf, x, nrhs=bf.shape[1])
+        return x.reshape(b.shape) if b.ndim == 1 else np.ascontiguousarray(x)
+
+    def free(self) -> None:
+        if getattr(self, "_pt", None) is not None and self._pt.any():
+            self._call(-1)
+        self._pt = None
+
+    def __del__(self):  # pragma: no cover - depends on the garbage collector
+        try:
+            self.free()
+        except Exception:
+            pass
+
+
+def _is_upper(A) -> bool:
+    A = sp.coo_matrix(A) if not sp.isspmatrix_csr(A) else A
+    if sp.isspmatrix_csr(A):
+        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+        return bool(np.all(A.indices >= rows))
+    return bool(np.all(A.col >= A.row))
