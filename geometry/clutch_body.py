@@ -7,10 +7,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from geometry import occ as g
 from geometry.profile import Profile, polygon
-
-DELTA = 1e-4
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,7 @@ class ClutchBodyParams:
     tooth_thickness_m: float
     chamfer_angle_rad: float
     dog_length_m: float
+    relief_m: float = 0.0      # radial undercut at the cone end (no near-tangent cone/shoulder)
 
 
 def cone_r(p: ClutchBodyParams, x: float) -> float:
@@ -40,15 +41,20 @@ def cone_r(p: ClutchBodyParams, x: float) -> float:
 
 def profile(p: ClutchBodyParams, detail: str) -> Profile:
     xs, xe = p.x_cone_start_m, p.x_cone_end_m
-    if detail == "full":  # teeth run from the dog tips back into the web (no ring under them)
+    # the cone ends in a radial relief step: a shoulder cylinder continuing the cone directly
+    # meets it at 180 - alpha deg, and the tetrahedra across that near-flat edge are slivers
+    rs = cone_r(p, xe) - p.relief_m
+    if detail == "full":  # teeth run from the dog tips over the web to the back face; ahead
+        # of the web they are cantilevers (no ring under them: ring 1 sits there)
         return polygon(((xs, p.bore_r_m), "nose_face"), ((xs, cone_r(p, xs)), "cone_outer"),
-                       ((xe, cone_r(p, xe)), "cone_shoulder"),
-                       ((p.x_web_m, cone_r(p, xe)), "web_face"),
+                       ((xe, cone_r(p, xe)), "cone_relief"), ((xe, rs), "cone_shoulder"),
+                       ((p.x_web_m, rs), "web_face"),
                        ((p.x_web_m, p.dog_root_r_m), "dog_root"),
                        ((p.x_back_m, p.dog_root_r_m), "back"), ((p.x_back_m, p.bore_r_m), "bore"))
     top = p.dog_eq_r_m
     return polygon(((xs, p.bore_r_m), "nose_face"), ((xs, cone_r(p, xs)), "cone_outer"),
-                   ((xe, cone_r(p, xe)), "cone_shoulder"), ((p.x_web_m, cone_r(p, xe)), "web_face"),
+                   ((xe, cone_r(p, xe)), "cone_relief"), ((xe, rs), "cone_shoulder"),
+                   ((p.x_web_m, rs), "web_face"),
                    ((p.x_web_m, p.dog_root_r_m), "dog_bore"),
                    ((p.x_dog_m, p.dog_root_r_m), "dog_chamfers" if detail == "axisym" else "dog_front"),
                    ((p.x_dog_m, top), "dog_flanks" if detail == "axisym" else "dog_root"),
@@ -61,13 +67,17 @@ def build(p: ClutchBodyParams, detail: str) -> g.Built:
     rules = []
     if detail == "full":
         pitch = 2 * math.pi / p.n_teeth
-        x1 = p.x_web_m + 2 * DELTA
-        teeth = [g.tooth(p.x_dog_m, x1, p.dog_root_r_m - DELTA, p.dog_tip_r_m,
-                         p.tooth_thickness_m, (k + 0.5) * pitch, p.chamfer_angle_rad, None)
-                 for k in range(p.n_teeth)]
+        teeth = g.teeth(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m,
+                        p.tooth_thickness_m, [(k + 0.5) * pitch for k in range(p.n_teeth)],
+                        p.chamfer_angle_rad, None)
         vol = g.fuse(vol, teeth)
-        rules += g.tooth_rules(p.x_dog_m, x1, p.dog_root_r_m - DELTA, p.dog_tip_r_m, "dog",
+        rules += g.tooth_rules(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m, "dog",
                                "dog_chamfers")
+        rules += [("dog_tips", g.cylinder_at_r(p.dog_tip_r_m)), ("back", g.plane_at_x(p.x_back_m))]
+        # underside of the cantilevered teeth ahead of the web (axisym: the band's bore)
+        rules.append(("dog_bore", lambda f: f.kind == "Cylinder"
+                      and bool(np.all(np.abs(f.r - p.dog_root_r_m) < g.TOL))
+                      and f.x.max() <= p.x_web_m + g.TOL))
     g.occ.synchronize()
     rules += g.profile_rules(prof)
     surfaces = g.name_surfaces([vol], p.key, rules)

@@ -12,8 +12,6 @@ from dataclasses import dataclass
 from geometry import occ as g
 from geometry.profile import Profile, polygon
 
-DELTA = 1e-4  # m: radial overlap of a tooth into its body (a clean fuse)
-
 
 @dataclass(frozen=True)
 class HubParams:
@@ -55,8 +53,8 @@ def build(p: HubParams, detail: str) -> g.Built:
     a, b = p.x_m - p.width_m / 2, p.x_m + p.width_m / 2
     if detail == "full":
         pitch = 2 * math.pi / p.n_teeth
-        teeth = [g.tooth(a, b, p.root_r_m - DELTA, p.tip_r_m, p.tooth_thickness_m,
-                         (k + 0.5) * pitch) for k in range(p.n_teeth)]
+        teeth = g.teeth(a, b, p.root_r_m, p.tip_r_m, p.tooth_thickness_m,
+                        [(k + 0.5) * pitch for k in range(p.n_teeth)])
         vol = g.fuse(vol, teeth)
     r_hi = max(p.tip_r_m, p.eq_r_m) + 1e-3
     vol = g.cut(vol, slot_tools(p, a - 1e-3, b + 1e-3, r_hi))
@@ -75,6 +73,8 @@ def build(p: HubParams, detail: str) -> g.Built:
     rules += g.profile_rules(prof)
     if detail == "full":
         rules += g.tooth_rules(a, b, root, p.tip_r_m, "spline", None)
+        rules += [("face_in", g.plane_at_x(a)), ("face_out", g.plane_at_x(b)),
+                  ("spline_tips", g.cylinder_at_r(p.tip_r_m))]
     surfaces = g.name_surfaces([vol], p.key, rules)
     refine = [t for n, ts in surfaces.items() if "spline" in n or "slot" in n for t in ts]
     return g.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)

@@ -49,14 +49,14 @@ def revolve(profile: Profile) -> int:
     surf = occ.addPlaneSurface([loop])
     out = occ.revolve([(2, surf)], 0, 0, 0, 1, 0, 0, 2 * math.pi)
     vols = [t for d, t in out if d == 3]
+    occ.remove([(2, surf)])   # a full turn leaves the profile inside the body: not meshed
     return vols[0]
 
 
-def tooth(x0: float, x1: float, r0: float, r1: float, thickness: float, angle: float,
-          chamfer_lo: float | None = None, chamfer_hi: float | None = None) -> int:
-    """A straight-flanked tooth: the (x, t) outline extruded radially from r0 to r1 and turned
-    by ``angle`` about x. ``chamfer_lo``/``chamfer_hi``: roof chamfer at the x0/x1 end with the
-    face angle beta from the axis (roof angle 2 beta)."""
+def _tooth_prism(x0: float, x1: float, y0: float, y1: float, thickness: float,
+                 chamfer_lo: float | None, chamfer_hi: float | None) -> int:
+    """The (x, t) outline of one tooth extruded in the local radial direction y from y0 to y1
+    (tooth centred on the +y axis)."""
     h = 0.5 * thickness
     outline = []
     if chamfer_lo is None:
@@ -69,14 +69,52 @@ def tooth(x0: float, x1: float, r0: float, r1: float, thickness: float, angle: f
     else:
         d = h / math.tan(chamfer_hi)
         outline += [(x1 - d, h), (x1, 0.0), (x1 - d, -h)]
-    pts = [occ.addPoint(x, r0, t) for x, t in outline]
+    pts = [occ.addPoint(x, y0, t) for x, t in outline]
     lines = [occ.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
     surf = occ.addPlaneSurface([occ.addCurveLoop(lines)])
-    out = occ.extrude([(2, surf)], 0, r1 - r0, 0)
-    vol = [t for d, t in out if d == 3][0]
-    if angle:
-        occ.rotate([(3, vol)], 0, 0, 0, 1, 0, 0, angle)
-    return vol
+    out = occ.extrude([(2, surf)], 0, y1 - y0, 0)
+    return [t for d, t in out if d == 3][0]
+
+
+def teeth(x0: float, x1: float, r_base: float, r_tip: float, thickness: float,
+          angles: list[float], chamfer_lo: float | None = None,
+          chamfer_hi: float | None = None) -> list[int]:
+    """A row of straight-flanked teeth (parallel flanks ``thickness`` apart) between the
+    cylinders r_base and r_tip (either order: external or internal teeth), axially from x0
+    to x1, one tooth centred at each angle (from +y towards +z). ``chamfer_lo``/``chamfer_hi``:
+    roof chamfer at the x0/x1 end, face angle beta from the axis (roof angle 2 beta).
+
+    Base and tip are the exact cylinders (prisms intersected with the annulus), so the base
+    coincides with the body's cylinder and the fuse leaves no sliver: a prism that merely
+    overlaps its body by some delta cuts the body's end faces into edges of ~delta length
+    wherever a tooth crosses them, and such edges force slivers (min SICN ~0.002)."""
+    lo, hi = sorted((r_base, r_tip))
+    margin = 1e-3 + thickness
+    prism = _tooth_prism(x0, x1, lo - margin, hi + margin, thickness, chamfer_lo, chamfer_hi)
+    band = revolve(Profile(((x0, lo), (x1, lo), (x1, hi), (x0, hi)), (None,) * 4))
+    occ.rotate([(3, band)], 0, 0, 0, 1, 0, 0, math.pi)   # its seam away from the tooth
+    out, _ = occ.intersect([(3, band)], [(3, prism)])
+    vols = [t for d, t in out if d == 3]
+    if len(vols) != 1:
+        raise RuntimeError(f"tooth intersection produced {len(vols)} volumes")
+    one = vols[0]   # one tooth on +y, then copies: one boolean per row, not per tooth
+    row = [one] + [occ.copy([(3, one)])[0][1] for _ in angles[1:]]
+    for v, a in zip(row, angles):
+        if a:
+            occ.rotate([(3, v)], 0, 0, 0, 1, 0, 0, a)
+    return row
+
+
+def sector(x0: float, x1: float, r0: float, r1: float, width: float, angle: float) -> int:
+    """Annular sector (lug): x0..x1, r0..r1, tangential ``width`` at the mean radius, centred
+    at ``angle``; its inner and outer faces are cylinders (no plane tangent to a bore)."""
+    phi = width / (0.5 * (r0 + r1))
+    pts = [occ.addPoint(x, r, 0.0) for x, r in ((x0, r0), (x1, r0), (x1, r1), (x0, r1))]
+    lines = [occ.addLine(pts[i], pts[(i + 1) % 4]) for i in range(4)]
+    surf = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+    occ.rotate([(2, surf)], 0, 0, 0, 1, 0, 0, angle - 0.5 * phi)
+    out = occ.revolve([(2, surf)], 0, 0, 0, 1, 0, 0, phi)
+    return [t for d, t in out if d == 3][0]
 
 
 def fuse(target: int, tools: list[int]) -> int:
@@ -166,6 +204,17 @@ def name_surfaces(volumes: list[int], part: str, rules: list[Rule]) -> dict[str,
                 out.setdefault(f"surf:{part}:{name}", []).append(abs(tag))
                 break
     return out
+
+
+def plane_at_x(x: float) -> Callable[[Face], bool]:
+    """The face is planar and lies in the plane x = const (an end face, however the boolean
+    merged it with the tooth ends)."""
+    return lambda f: f.kind == "Plane" and bool(np.all(np.abs(f.x - x) < TOL))
+
+
+def cylinder_at_r(r: float) -> Callable[[Face], bool]:
+    """The face lies on the cylinder of radius r about the axis (tooth tips, body cylinders)."""
+    return lambda f: f.kind != "Plane" and bool(np.all(np.abs(f.r - r) < TOL))
 
 
 def tooth_rules(x_lo: float, x_hi: float, r_lo: float, r_hi: float, prefix: str,

@@ -15,8 +15,6 @@ from dataclasses import dataclass
 from geometry import occ as g
 from geometry.profile import Profile, polygon
 
-DELTA = 1e-4
-
 
 @dataclass(frozen=True)
 class Blocker:
@@ -67,9 +65,8 @@ def profile(p: RingParams, detail: str) -> Profile:
                        ((xe, cone_r(p, ro, xe)), "cone_outer"), ((xs, cone_r(p, ro, xs)), "front"))
     b = p.blocker
     xf, xn = p.x_front_m, xs - p.nose_gap_m
-    if detail == "full":  # the body starts where the roof chamfers end (no knife-edge contact)
-        xf += 0.5 * b.tooth_thickness_m / math.tan(b.chamfer_angle_rad)
-    # full: the teeth stand on the body cylinder (a 0.1 mm root step would be a sliver face)
+    # full: the teeth stand on the body cylinder with their roof apex on the front face (both
+    # at Table 3.4's sleeve/ring interface, as in axisym); see geometry.occ.teeth
     top = b.eq_r_m if detail == "axisym" else p.body_r_m
     ri = p.inner_cone_r_m
     return polygon(((xf, p.nose_r_m), "blocker_chamfers" if detail == "axisym" else "front"),
@@ -90,20 +87,18 @@ def build(p: RingParams, detail: str) -> g.Built:
         b = p.blocker
         pitch = 2 * math.pi / b.n_teeth
         xf = p.x_front_m
-        teeth = [g.tooth(xf, xf + b.length_m, p.body_r_m - DELTA, b.tip_r_m, b.tooth_thickness_m,
-                         (k + 0.5) * pitch, b.chamfer_angle_rad, None) for k in range(b.n_teeth)]
-        tools = teeth
-        if p.lugs is not None:
+        tools = g.teeth(xf, xf + b.length_m, p.body_r_m, b.tip_r_m, b.tooth_thickness_m,
+                        [(k + 0.5) * pitch for k in range(b.n_teeth)], b.chamfer_angle_rad, None)
+        if p.lugs is not None:  # sectors ahead of the front face, inner face = nose bore
             L = p.lugs
-            for th in L.angles_rad:
-                reach = L.length_m + 0.5 * b.tooth_thickness_m / math.tan(b.chamfer_angle_rad)
-                box = g.occ.addBox(xf - L.length_m, L.r_lo_m, -L.width_m / 2, reach + DELTA,
-                                   L.r_hi_m - L.r_lo_m, L.width_m)
-                g.occ.rotate([(3, box)], 0, 0, 0, 1, 0, 0, th)
-                tools.append(box)
+            tools += [g.sector(xf - L.length_m, xf, L.r_lo_m, L.r_hi_m, L.width_m, th)
+                      for th in L.angles_rad]
         vol = g.fuse(vol, tools)
-        rules += g.tooth_rules(xf, xf + b.length_m, p.body_r_m - DELTA, b.tip_r_m, "blocker",
+        rules += g.tooth_rules(xf, xf + b.length_m, p.body_r_m, b.tip_r_m, "blocker",
                                "blocker_chamfers")
+        rules += [("blocker_tips", g.cylinder_at_r(b.tip_r_m)),
+                  ("blocker_back", g.plane_at_x(xf + b.length_m)),
+                  ("outer", g.cylinder_at_r(p.body_r_m))]
         if p.lugs is not None:
             L = p.lugs
             rules.append(("lugs", lambda f: bool((f.x <= xf + g.TOL).all()

@@ -12,8 +12,6 @@ from dataclasses import dataclass
 from geometry import occ as g
 from geometry.profile import Profile, polygon
 
-DELTA = 1e-4
-
 
 @dataclass(frozen=True)
 class SleeveParams:
@@ -57,8 +55,9 @@ def build(p: SleeveParams, detail: str) -> g.Built:
     rules = []
     if detail == "full":
         pitch = 2 * math.pi / p.n_teeth
-        teeth = [g.tooth(a, b, p.tip_r_m, p.root_r_m + DELTA, p.tooth_thickness_m, k * pitch,
-                         p.chamfer_angle_rad, p.chamfer_angle_rad) for k in range(p.n_teeth)]
+        teeth = g.teeth(a, b, p.root_r_m, p.tip_r_m, p.tooth_thickness_m,
+                        [k * pitch for k in range(p.n_teeth)], p.chamfer_angle_rad,
+                        p.chamfer_angle_rad)
         vol = g.fuse(vol, teeth)
         # detent groove: a revolved V cut across the teeth
         h = (p.groove_vertex_r_m - p.tip_r_m + 1e-3) * math.tan(p.groove_half_angle_rad)
@@ -73,6 +72,7 @@ def build(p: SleeveParams, detail: str) -> g.Built:
         rules.append(("detent_groove", lambda f: bool(np.all(
             point_on_segment(f.x, f.r, ga, gv, g.TOL) | point_on_segment(f.x, f.r, gv, gb, g.TOL)))))
         rules += g.tooth_rules(a, b, p.tip_r_m, p.root_r_m, "spline", "dog_chamfers")
+        rules.append(("spline_tips", g.cylinder_at_r(p.tip_r_m)))
     g.occ.synchronize()
     rules += g.profile_rules(prof)
     surfaces = g.name_surfaces([vol], p.key, rules)

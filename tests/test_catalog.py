@@ -99,3 +99,13 @@ def test_catalog_cone_angle_is_the_identified_one():
     assert math.degrees(catalog.load("SC-74").a("cone_half_angle")) == pytest.approx(
         fit.half_angle_deg, abs=0.005)
     assert fit.std_error_deg < 0.5
+
+
+def test_every_assumption_key_has_plausibility_bounds():
+    import tomllib
+
+    keys = set()
+    for f in catalog.ASSUMPTIONS.glob("*.toml"):
+        for section in tomllib.loads(f.read_text()).values():
+            keys |= set(section)
+    assert sorted(keys - set(catalog._ASSUMPTION_BOUNDS)) == []

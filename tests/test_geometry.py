@@ -22,16 +22,18 @@ def test_annulus_closed_form():
     assert mp["x_c_m"] == pytest.approx(L / 2, rel=1e-12)
 
 
+@pytest.mark.parametrize("detail", ("axisym", "full"))
 @pytest.mark.parametrize("name", catalog.names())
-def test_calibrated_parts_match_table_3_3(name):
-    """Every high/medium row within +-10 % in mass and polar inertia (exact CAD values)."""
+def test_calibrated_parts_match_table_3_3(name, detail):
+    """Every high/medium row within +-10 % in mass and polar inertia (exact CAD values), in
+    both details: one set of dimensions, teeth and equivalent bands of equal section."""
     syn = catalog.load(name)
     checked = 0
     for key in ("sleeve", "hub", "ring1", "clutch_body"):
         row = syn.part(key)
         if row.confidence == "low":
             continue
-        mp = occ_mass_properties(syn, key)
+        mp = occ_mass_properties(syn, key, detail)
         assert mp["mass_kg"] == pytest.approx(row.mass_kg, rel=0.10), key
         assert mp["Ixx_axis"] == pytest.approx(row.inertia_kg_m2[0], rel=0.10), key
         checked += 1
@@ -100,3 +102,22 @@ def test_full_detail_teeth_named_with_the_chamfer_angle(tmp_path, monkeypatch):
     beta = syn.a("blocker_chamfer_angle")
     assert len(tri) > 0
     assert np.allclose(np.abs(n[:, 0]), math.sin(beta), atol=1e-6)
+
+
+def test_full_detail_brep_has_no_sliver_edges():
+    """Teeth stand on the exact body cylinders (no 0.1 mm overlap prisms), the ring front and
+    the lugs leave no 37 um nose band: no B-rep edge of a full-detail SC-74 part is shorter
+    than 0.3 mm, and every face gets a name."""
+    import gmsh
+
+    from geometry.assembly import builder
+    from synchrofem.mesh import build as B
+    syn = catalog.load("SC-74")
+    for key in ("ring1", "clutch_body"):
+        p = P.part_params(syn, key)
+        with B.session(key):
+            built = builder(p).build(p, "full")
+            lengths = [gmsh.model.occ.getMass(1, c) for _, c in gmsh.model.getEntities(1)]
+            faces = {t for _, t in gmsh.model.getEntities(2)}
+        assert min(x for x in lengths if x > 1e-9) > 0.3e-3, key   # sphere poles: length 0
+        assert faces == {t for ts in built.surfaces.values() for t in ts}, key

@@ -111,6 +111,20 @@ def test_cache_and_determinism(tmp_path, monkeypatch):
     assert d.path.parent.name != a.path.parent.name                     # size is in the key
 
 
+def test_full_detail_ring_passes_the_quality_threshold():
+    """The full-detail blocker ring (36 chamfered teeth, lugs) at the default size: above the
+    documented threshold (it was 0.002 with sliver edges) and within 10 % of Table 3.3."""
+    syn = catalog.load("SC-74")
+    res = M.part_mesh(syn, "ring1", detail="full")
+    assert res.quality["min_sicn"] >= B.MIN_SICN
+    row = syn.part("ring1")
+    e = res.mass_properties[0]
+    assert e["mass_kg"] == pytest.approx(row.mass_kg, rel=0.10)
+    assert e["Ixx"] == pytest.approx(row.inertia_kg_m2[0], rel=0.10)
+    for name in ("surf:ring1:cone_inner", "surf:ring1:blocker_chamfers", "surf:ring1:lugs"):
+        assert len(res.region(name)), name
+
+
 def test_quality_threshold_is_an_error(monkeypatch):
     monkeypatch.setattr(B, "MIN_SICN", 1.01)
     with pytest.raises(B.MeshError, match="detent1.*quality below threshold"):

@@ -1,6 +1,6 @@
 """Meshing benchmarks (issue 3): full-detail SC-74 assembly at the default size (goal <= 60 s
-on 2 cores) and every axisymmetric SC-74 part (goal <= 2 s each). Built into a temporary
-cache folder so that nothing is a cache hit."""
+on 2 cores; time, nodes, elements, quality and where the time goes) and every axisymmetric
+SC-74 part (goal <= 2 s each). Built into a temporary cache folder: nothing is a cache hit."""
 
 from __future__ import annotations
 
@@ -12,7 +12,11 @@ import synchrofem.mesh as M
 from synchrofem import catalog
 from synchrofem.mesh.params import part_keys
 
-CMD = "python -m synchrofem.bench geometry"
+CMD = ".venv/bin/python -m synchrofem.bench geometry"
+
+
+def _row(name, value, unit, goal="-"):
+    return {"name": name, "value": value, "unit": unit, "goal": goal, "command": CMD}
 
 
 def run() -> list[dict]:
@@ -26,20 +30,21 @@ def run() -> list[dict]:
                 if key in ("detent2", "detent3"):
                     continue
                 t0 = time.perf_counter()
-                M.part_mesh(syn, key, "axisym")
-                rows.append({"name": f"SC-74 {key} axisym mesh time", "value": time.perf_counter() - t0,
-                             "unit": "s", "goal": "<= 2", "command": CMD})
+                r = M.part_mesh(syn, key, "axisym")
+                rows.append(_row(f"SC-74 {key} axisym mesh time", time.perf_counter() - t0, "s",
+                                 "<= 2"))
             t0 = time.perf_counter()
             r = M.assembly_mesh(syn, "neutral", "nom", "full")
             dt = time.perf_counter() - t0
-            rows += [{"name": "SC-74 full assembly mesh time", "value": dt, "unit": "s",
-                      "goal": "<= 60", "command": CMD},
-                     {"name": "SC-74 full assembly nodes", "value": r.quality["n_nodes"],
-                      "unit": "-", "goal": "-", "command": CMD},
-                     {"name": "SC-74 full assembly tetra10", "value": r.quality["n_tetra"],
-                      "unit": "-", "goal": "-", "command": CMD},
-                     {"name": "SC-74 full assembly min SICN", "value": r.quality["min_sicn"],
-                      "unit": "-", "goal": f">= {r.quality['threshold_min_sicn']}", "command": CMD}]
+            q = r.quality
+            rows += [_row("SC-74 full assembly mesh time", dt, "s", "<= 60"),
+                     _row("SC-74 full assembly nodes", q["n_nodes"], "-"),
+                     _row("SC-74 full assembly tetra10", q["n_tetra"], "-"),
+                     _row("SC-74 full assembly min SICN", q["min_sicn"], "-",
+                          f">= {q['threshold_min_sicn']}"),
+                     _row("SC-74 full assembly 1st-percentile SICN", q["p01_sicn"], "-")]
+            rows += [_row(f"SC-74 full assembly, phase {k[:-2]}", v, "s")
+                     for k, v in r.timings.items()]
         finally:
             M.MESH_DIR = old
     return rows

@@ -34,6 +34,9 @@ def register(sub):
 
     d = sub.add_parser("mesh-defaults", help="build the default meshes into meshes/ (make meshes)")
     d.add_argument("--full", action="store_true", help="also the full-detail assemblies (slow)")
+    d.add_argument("--study", type=Path, action="append", default=None,
+                   help="also the meshes this modal study TOML uses (default: studies/modal.toml "
+                        "when it exists; repeatable)")
     d.set_defaults(func=run_defaults)
 
     r = sub.add_parser("mesh-report", help="mass properties vs Table 3.3 (CSV, Markdown) and renders")
@@ -44,6 +47,8 @@ def register(sub):
 
     c = sub.add_parser("mesh-calibrate", help="solve the calibrated dimensions against Table 3.3")
     c.add_argument("--synchronizer", required=True, choices=catalog.names())
+    c.add_argument("--detail", default="axisym", choices=("axisym", "full", "both"),
+                   help="geometry the errors are taken from (both: minimised together)")
     c.set_defaults(func=run_calibrate)
 
 
@@ -76,27 +81,63 @@ def run_mesh(args) -> int:
     return 0
 
 
-def default_jobs(full: bool = False):
+def default_jobs(full: bool = False) -> list[dict]:
+    """Assemblies at the default size: neutral/engaged (nominal backlash) and the min/max
+    backlash states, axisym (and full detail with ``full``)."""
     jobs = []
     for name in catalog.names():
         for state in ("neutral", "engaged"):
-            jobs.append((name, state, "nom", "axisym"))
+            jobs.append(dict(synchronizer=name, state=state, backlash="nom", detail="axisym"))
         for bl in ("min", "max"):
-            jobs.append((name, "neutral", bl, "axisym"))
+            jobs.append(dict(synchronizer=name, state="neutral", backlash=bl, detail="axisym"))
         if full:
-            jobs += [(name, s, "nom", "full") for s in ("neutral", "engaged")]
+            jobs += [dict(synchronizer=name, state=s, backlash="nom", detail="full")
+                     for s in ("neutral", "engaged")]
+    return jobs
+
+
+def study_jobs(path: Path) -> list[dict]:
+    """The meshes a modal study TOML uses: every Table 3.3 part at each convergence size and
+    the assemblies (neutral/engaged) at the study's assembly size (axisym)."""
+    import tomllib
+    cfg = tomllib.loads(path.read_text())
+    jobs = []
+    for name in cfg.get("synchronizers", []):
+        syn = catalog.load(name)
+        for part in syn.parts:
+            jobs += [dict(synchronizer=name, part=part.key, size_m=h * 1e-3, detail="axisym")
+                     for h in cfg.get("convergence_sizes_mm", [])]
+        if name in cfg.get("assembly_size_mm", {}):
+            h = float(cfg["assembly_size_mm"][name]) * 1e-3
+            jobs += [dict(synchronizer=name, state=s, backlash="nom", detail="axisym", size_m=h)
+                     for s in cfg.get("states", ["neutral", "engaged"])]
     return jobs
 
 
 def run_defaults(args) -> int:
-    from synchrofem.mesh import assembly_mesh
-    jobs = default_jobs(args.full)
+    from synchrofem.mesh import assembly_mesh, part_mesh
+    from synchrofem.mesh.build import MeshError
+    studies = args.study if args.study is not None else [
+        p for p in (Path("studies/modal.toml"),) if p.exists()]
+    jobs = default_jobs(args.full) + [j for s in studies for j in study_jobs(s)]
     prog = Progress(len(jobs), "meshes")
-    for name, state, bl, detail in jobs:
-        r = assembly_mesh(name, state, bl, detail)
-        print(f"{name} {state} {bl} {detail}: {r.quality['n_tetra']} tetra10 -> {r.path}", file=sys.stderr)
+    failed = []
+    for job in jobs:
+        j = dict(job)
+        name, detail = j.pop("synchronizer"), j.pop("detail")
+        label = " ".join(f"{v:g}" if isinstance(v, float) else str(v) for v in job.values())
+        try:
+            r = (part_mesh(name, j["part"], detail, j.get("size_m")) if "part" in j else
+                 assembly_mesh(name, j["state"], j["backlash"], detail, j.get("size_m")))
+            print(f"{label}: {r.quality['n_tetra']} tetra10, min SICN "
+                  f"{r.quality['min_sicn']:.3f} -> {r.path}", file=sys.stderr)
+        except MeshError as exc:        # report every failure, keep building the others
+            failed.append(f"{label}: {exc}")
+            print(f"{label}: FAILED {exc}", file=sys.stderr)
         prog.advance()
-    return 0
+    for f in failed:
+        print(f"mesh-defaults: {f}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def run_report(args) -> int:
@@ -109,8 +150,9 @@ def run_report(args) -> int:
 def run_calibrate(args) -> int:
     from synchrofem.mesh.calibrate import UNKNOWNS, calibrate, with_values
     syn = catalog.load(args.synchronizer)
+    details = ("axisym", "full") if args.detail == "both" else (args.detail,)
     for key in UNKNOWNS:
-        r = calibrate(syn, key)
+        r = calibrate(syn, key, details)
         print(f"{key}: " + ", ".join(f"{k} = {v:.2f} mm" for k, v in r.items() if k != "residual")
               + f"  (relative residual {['%+.3f' % x for x in r['residual']]})")
         syn = with_values(syn, {k: v * 1e-3 for k, v in r.items() if k != "residual"})

@@ -5,7 +5,8 @@ backlash, detail, size_m)`` return a :class:`MeshResult`: the cached ``.msh`` pa
 ``meshio.Mesh`` (points in m, cells ``tetra10`` per part volume and ``triangle6`` per named
 surface, cell data ``gmsh:physical``, ``field_data`` {name: [tag, dim]}), the material of
 every part volume, the quality report and the mass properties. Meshes are cached in
-``meshes/<label>-<hash>/`` keyed by params_hash((part params, detail, size, gmsh version)).
+``meshes/<label>-<hash>/`` keyed by params_hash((part params, detail, size, gmsh version,
+state, BUILDER_VERSION)).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import time
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -38,6 +40,13 @@ DEFAULT_SIZE_M = {"SC-74": 4.0e-3, "DC-170": 6.0e-3, "TC-100": 4.0e-3}
 
 _TAG_BASE = {3: 1, 2: 1001, 1: 5001, 0: 9001}
 
+# Part of every cache key: bump it whenever a builder (geometry/*) or the meshing recipe
+# (synchrofem/mesh/build.py) changes what a given set of parameters produces, so that old
+# meshes in meshes/ are never reused. History: 1 = first release; 2 = teeth with exact
+# cylindrical base/tip (no delta overlap), ring front at Table 3.4, sector lugs, dog teeth
+# over the web, optimisation only where quality needs it.
+BUILDER_VERSION = 2
+
 
 @dataclass(frozen=True)
 class MeshResult:
@@ -46,6 +55,7 @@ class MeshResult:
     quality: dict
     mass_properties: list
     lumped: dict = dataclasses.field(default_factory=dict)
+    timings: dict = dataclasses.field(default_factory=dict)   # s per phase (of the build)
 
     @cached_property
     def mesh(self) -> meshio.Mesh:
@@ -89,17 +99,27 @@ def _material(syn, key: str) -> str:
 def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=None):
     """Build, mesh and cache; returns MeshResult (cache hit: read only)."""
     key = params_hash(([dataclasses.asdict(p) for p in parts], detail, size, gmsh.__version__,
-                       extra))
+                       extra, BUILDER_VERSION))
     folder = MESH_DIR / f"{label}-{key}"
     msh, meta_path = folder / "mesh.msh", folder / "meta.json"
     if msh.exists() and meta_path.exists():
         meta = json.loads(meta_path.read_text())
         return MeshResult(path=msh, materials=meta["materials"], quality=meta["quality"],
-                          mass_properties=meta["mass_properties"], lumped=meta.get("lumped", {}))
+                          mass_properties=meta["mass_properties"], lumped=meta.get("lumped", {}),
+                          timings=meta.get("timings", {}))
     folder.mkdir(parents=True, exist_ok=True)
+    clock = [time.perf_counter()]
+    timings = {}
+
+    def lap(name):
+        now = time.perf_counter()
+        timings[name] = now - clock[0]
+        clock[0] = now
+
     with B.session(label):
         if clearance_check is not None:
             bad = check_clearances(clearance_check)
+            lap("clearance_s")
             if bad:
                 a, b, area = bad[0]
                 raise InputError(f"{a}/{b}: clearance",
@@ -114,6 +134,7 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
             except Exception as exc:
                 raise B.MeshError(p.key, f"gmsh geometry failed: {exc}") from None
             built = b if built is None else built.merge(b)
+        lap("geometry_s")
         names = {}
         for dim, groups in ((3, built.volumes), (2, built.surfaces), (1, built.lines)):
             for i, (name, tags) in enumerate(sorted(groups.items())):
@@ -123,8 +144,9 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
             pt = gmsh.model.occ.addPoint(*xyz)
             gmsh.model.occ.synchronize()
             gmsh.model.addPhysicalGroup(0, [pt], _TAG_BASE[0] + i, name=name)
-        B.generate(label, size, built.refine)
-        q = B.quality(label)
+        passes = B.generate(label, size, built.refine)
+        lap("mesh_s")
+        q = B.quality(label, passes)
         tmp = folder / f".mesh.{os.getpid()}.msh"
         gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
         gmsh.write(str(tmp))
@@ -137,12 +159,13 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
     lumped = ({"point:applied_inertia": {"inertia_kg_m2": syn.test.applied_inertia_kg_m2}}
               if "point:applied_inertia" in mesh.field_data else {})
     os.replace(tmp, msh)
+    lap("check_write_s")
     atomic_write_json(meta_path, {"materials": materials, "quality": dataclasses.asdict(q),
-                                  "mass_properties": props, "lumped": lumped,
+                                  "mass_properties": props, "lumped": lumped, "timings": timings,
                                   "label": label, "detail": detail, "size_m": size,
                                   "gmsh": gmsh.__version__})
     return MeshResult(path=msh, materials=materials, quality=dataclasses.asdict(q),
-                      mass_properties=props, lumped=lumped)
+                      mass_properties=props, lumped=lumped, timings=timings)
 
 
 def part_mass_properties(mesh: meshio.Mesh, syn, materials: dict) -> list[dict]:

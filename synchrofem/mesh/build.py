@@ -1,8 +1,9 @@
 """gmsh session per build, size field, second-order tetrahedral meshing, quality report.
 
 Every build runs in its own gmsh model (initialised here when gmsh is not, finalised again
-afterwards), so no gmsh state leaks between calls. Meshing is single-threaded and uses fixed
-algorithms, so the output is deterministic.
+afterwards), so no gmsh state leaks between calls. Fixed algorithms and seed, single-threaded
+meshing (OCC booleans may use threads: their result is deterministic), so the output is
+deterministic.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ def session(name: str):
     gmsh.model.add(f"{name}-{next(_counter)}")
     gmsh.option.setNumber("General.Terminal", 0)
     gmsh.option.setNumber("General.Verbosity", 1)
+    gmsh.option.setNumber("Geometry.OCCParallel", 1)   # multi-threaded OCC booleans
     try:
         yield
     finally:
@@ -62,12 +64,13 @@ class Quality:
     p01_sicn: float
     worst_aspect_ratio: float
     threshold_min_sicn: float = MIN_SICN
+    optimized: tuple[str, ...] = ()    # optimiser passes run, "Netgen:<volume>" ...
 
 
 def apply_size_field(size: float, refine_surfaces: list[int], refine_factor: float = 0.6):
     gmsh.option.setNumber("Mesh.MeshSizeMax", size)
     gmsh.option.setNumber("Mesh.MeshSizeMin", size * 0.1)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 8)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 12)
     gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
     if refine_surfaces:
         f = gmsh.model.mesh.field
@@ -83,26 +86,59 @@ def apply_size_field(size: float, refine_surfaces: list[int], refine_factor: flo
         f.setAsBackgroundMesh(t)
 
 
-def generate(part: str, size: float, refine: list[int]) -> None:
-    """Second-order tetrahedra; raises MeshError naming ``part`` on any gmsh failure."""
+def _volume_sicn(vol: int) -> np.ndarray:
+    _, tags, _ = gmsh.model.mesh.getElements(3, vol)
+    if not len(tags) or sum(len(t) for t in tags) == 0:
+        return np.empty(0)
+    return np.asarray(gmsh.model.mesh.getElementQualities(np.concatenate(tags), "minSICN"))
+
+
+def _repair(stage: str, threshold: float) -> list[int]:
+    """Run the optimiser ``stage`` only on the volumes whose worst element is below the
+    threshold; returns their tags. Most volumes pass after gmsh's cheap default optimiser,
+    so the expensive Netgen and high-order passes run where quality needs them."""
+    bad = [v for _, v in gmsh.model.getEntities(3)
+           if (q := _volume_sicn(v)).size and q.min() < threshold]
+    if bad:
+        gmsh.model.mesh.optimize(stage, dimTags=[(3, v) for v in bad])
+    return bad
+
+
+def generate(part: str, size: float, refine: list[int]) -> list[str]:
+    """Second-order tetrahedra; raises MeshError naming ``part`` on any gmsh failure.
+
+    Linear Delaunay mesh with gmsh's default tet optimiser, then (only for volumes whose
+    worst linear element is below 1.5 ``MIN_SICN``) Netgen's optimiser; second order on the curved geometry, then (only
+    where a curved element is below the threshold) gmsh's elastic high-order curving and, if
+    still needed, its high-order optimiser. Returns the passes run, e.g. ["Netgen:3",
+    "HighOrderElastic:5"] (``volume`` tags), for the quality report."""
+    # single-threaded meshing: gmsh's multi-threaded 2D meshing changes node counts from run
+    # to run (measured), and a cache needs a deterministic mesh
     gmsh.option.setNumber("General.NumThreads", 1)
     gmsh.option.setNumber("Mesh.Algorithm", 6)
     gmsh.option.setNumber("Mesh.Algorithm3D", 1)
     gmsh.option.setNumber("Mesh.RandomSeed", 1)
     gmsh.option.setNumber("Mesh.Optimize", 1)
-    gmsh.option.setNumber("Mesh.OptimizeNetgen", 1)
-    gmsh.option.setNumber("Mesh.ElementOrder", 2)
-    gmsh.option.setNumber("Mesh.HighOrderOptimize", 2)
+    gmsh.option.setNumber("Mesh.OptimizeNetgen", 0)
+    gmsh.option.setNumber("Mesh.ElementOrder", 1)
+    gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
     gmsh.option.setNumber("Mesh.SecondOrderLinear", 0)
     gmsh.option.setNumber("Mesh.SaveAll", 0)
     apply_size_field(size, refine)
+    passes = []
     try:
         gmsh.model.mesh.generate(3)
+        # the threshold plus a margin: the curved P2 elements lose a little on the way
+        passes += [f"Netgen:{v}" for v in _repair("Netgen", 1.5 * MIN_SICN)]
+        gmsh.model.mesh.setOrder(2)
+        for stage in ("HighOrderElastic", "HighOrder"):   # elastic curving fixes most
+            passes += [f"{stage}:{v}" for v in _repair(stage, MIN_SICN)]
     except Exception as exc:  # gmsh raises plain Exception
         raise MeshError(part, f"gmsh failed: {exc}") from None
+    return passes
 
 
-def quality(part: str) -> Quality:
+def quality(part: str, passes: tuple[str, ...] = ()) -> Quality:
     types, tags, nodes = gmsh.model.mesh.getElements(3)
     if not len(types) or sum(len(t) for t in tags) == 0:
         raise MeshError(part, "gmsh produced no volume elements (empty mesh)")
@@ -113,10 +149,15 @@ def quality(part: str) -> Quality:
     t2, tt2, _ = gmsh.model.mesh.getElements(2)
     q = Quality(n_nodes=len(ntags), n_tetra=len(et), n_triangles=int(sum(len(t) for t in tt2)),
                 min_sicn=float(sicn.min()), p01_sicn=float(np.percentile(sicn, 1)),
-                worst_aspect_ratio=float(1.0 / max(gamma.min(), 1e-12)))
+                worst_aspect_ratio=float(1.0 / max(gamma.min(), 1e-12)),
+                optimized=tuple(passes))
     if q.min_sicn < MIN_SICN:
+        i = int(np.argmin(sicn))
+        _, enodes, _, _ = gmsh.model.mesh.getElement(int(et[i]))
+        xyz = np.mean([gmsh.model.mesh.getNode(int(n))[0] for n in enodes[:4]], axis=0)
         raise MeshError(part, f"mesh quality below threshold: min SICN {q.min_sicn:.3g} < "
-                        f"{MIN_SICN} (try a smaller size)")
+                        f"{MIN_SICN} at x, y, z = {', '.join(f'{c * 1e3:.2f}' for c in xyz)} mm "
+                        "(try a smaller size)")
     return q
 
 

@@ -68,20 +68,26 @@ def occ_mass_properties(syn: Synchronizer, key: str, detail: str = "axisym") -> 
     return {"mass_kg": mass, "Ixx_axis": ixx}
 
 
-def calibrate(syn: Synchronizer, key: str) -> dict[str, float]:
-    """Solved values (mm) of the part's calibration unknowns."""
+def calibrate(syn: Synchronizer, key: str, details: tuple[str, ...] = ("axisym",)
+              ) -> dict[str, float]:
+    """Solved values (mm) of the part's calibration unknowns. With several ``details`` the
+    relative errors of all of them are minimised together (one set of dimensions for the
+    axisymmetric and the full-detail model; full detail costs ~1-5 s per evaluation)."""
     names, fit_ixx = UNKNOWNS[key]
     row = syn.part(P.thesis_key(key))
     x0 = np.array([syn.a(n) for n in names])
+    n_res = (2 if fit_ixx else 1) * len(details)
 
     def resid(x):
+        r = []
         try:
-            mp = occ_mass_properties(with_values(syn, dict(zip(names, x))), key)
+            for detail in details:
+                mp = occ_mass_properties(with_values(syn, dict(zip(names, x))), key, detail)
+                r.append(mp["mass_kg"] / row.mass_kg - 1)
+                if fit_ixx:
+                    r.append(mp["Ixx_axis"] / row.inertia_kg_m2[0] - 1)
         except Exception:
-            return np.full(2 if fit_ixx else 1, 10.0)
-        r = [mp["mass_kg"] / row.mass_kg - 1]
-        if fit_ixx:
-            r.append(mp["Ixx_axis"] / row.inertia_kg_m2[0] - 1)
+            return np.full(n_res, 10.0)
         return np.array(r)
 
     lo = np.array([BOUNDS_MM[n][0] for n in names]) * 1e-3

@@ -245,13 +245,19 @@ def clutch_body_params(syn: Synchronizer, L: Layout | None = None) -> ClutchBody
           f"the dog teeth ({x_dog * 1e3:.2f} mm) must start ahead of the web ({x_web * 1e3:.2f} mm)")
     _need("clutch_body", "cbr_length", x_back > max(x_web, x_dog + dog_len) + 1e-3,
           f"{a('cbr_length') * 1e3:.2f} mm is too short for the web and the dog teeth")
+    relief = a("cbr_cone_relief")
+    r_back = L.cone_r[-1] + (L.x_ce - L.x_cc) * math.tan(L.alpha)
+    _need("clutch_body", "cbr_cone_relief", 0 < relief < r_back - bore - 1e-3,
+          f"{relief * 1e3:.2f} mm must be in (0, {(r_back - bore - 1e-3) * 1e3:.2f}) mm (the "
+          "shoulder must stay 1 mm above the bore)")
     return ClutchBodyParams(key="clutch_body", half_angle_rad=L.alpha, x_cone_centre_m=L.x_cc,
                             x_cone_start_m=L.x_cs, x_cone_end_m=L.x_ce, cone_r_m=L.cone_r[-1],
                             bore_r_m=bore, x_web_m=x_web, x_dog_m=x_dog, x_back_m=x_back,
                             dog_root_r_m=L.r_hr, dog_tip_r_m=L.r_ht,
                             dog_eq_r_m=_eq_ext(L.r_hr, L.r_ht, L.n_teeth, L.t_spline),
                             n_teeth=L.n_teeth, tooth_thickness_m=L.t_spline,
-                            chamfer_angle_rad=L.chamfer, dog_length_m=dog_len)
+                            chamfer_angle_rad=L.chamfer, dog_length_m=dog_len,
+                            relief_m=relief)
 
 
 def detent_params(syn: Synchronizer, k: int, L: Layout | None = None,

@@ -29,6 +29,19 @@ def boundary_triangles(mesh):
     return np.vstack(faces_all), np.concatenate(owner)
 
 
+def part_submesh(mesh, keys):
+    """The tetra10 cells of the volumes ``part:<key>`` (keys) with only their nodes."""
+    import meshio
+    tags = {int(mesh.field_data[f"part:{k}"][0]) for k in keys if f"part:{k}" in mesh.field_data}
+    cells = [blk.data for blk, ph in zip(mesh.cells, mesh.cell_data["gmsh:physical"])
+             if blk.type == "tetra10" and int(ph[0]) in tags]
+    if not cells:
+        raise KeyError(f"no volume part:{keys} in the mesh")
+    conn = np.vstack(cells)
+    used, inv = np.unique(conn, return_inverse=True)
+    return meshio.Mesh(mesh.points[used], [("tetra10", inv.reshape(conn.shape))])
+
+
 def render(mesh, path: Path, title: str = "", cut_half: bool = True) -> Path:
     """Isometric view; with ``cut_half`` only faces with z >= 0 are drawn (see inside)."""
     faces, owner = boundary_triangles(mesh)

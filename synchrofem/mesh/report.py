@@ -52,19 +52,27 @@ def write_report(out: Path, detail: str = "axisym", render: bool = True) -> list
     paths = [atomic_write_text(out / f"mass_properties_{detail}.csv", buf.getvalue()),
              atomic_write_text(out / f"mass_properties_{detail}.md", markdown(rs))]
     if render:
-        from synchrofem.mesh import assembly_mesh, part_mesh
-        from synchrofem.mesh.params import part_keys
-        from synchrofem.mesh.render import render as draw
-        for name in catalog.names():
-            for state in ("neutral", "engaged"):
-                r = assembly_mesh(name, state, "nom", detail)
-                paths.append(draw(r.mesh, out / f"{name}_assembly_{state}_{detail}.png",
-                                  f"{name} assembly, {state} ({detail})"))
-            syn = catalog.load(name)
-            for key in part_keys(syn):
-                if key in ("detent2", "detent3"):
-                    continue
-                r = part_mesh(name, key, detail)
-                paths.append(draw(r.mesh, out / f"{name}_{key}_{detail}.png",
-                                  f"{name} {key} ({detail})", cut_half=False))
+        paths += renders(out, detail)
+    return paths
+
+
+def renders(out: Path, detail: str = "axisym") -> list[Path]:
+    """Half-section of each assembly (neutral, engaged) and every part, cut out of the
+    neutral assembly mesh (the same cached mesh as the table: nothing is meshed twice)."""
+    from synchrofem.mesh import assembly_mesh
+    from synchrofem.mesh.params import part_keys
+    from synchrofem.mesh.render import part_submesh, render as draw
+    paths = []
+    for name in catalog.names():
+        for state in ("neutral", "engaged"):
+            r = assembly_mesh(name, state, "nom", detail)
+            paths.append(draw(r.mesh, out / f"{name}_assembly_{state}_{detail}.png",
+                              f"{name} assembly, {state} ({detail})"))
+        mesh = assembly_mesh(name, "neutral", "nom", detail).mesh
+        for key in part_keys(catalog.load(name)):
+            if key in ("detent2", "detent3"):
+                continue
+            sub = part_submesh(mesh, [key, f"{key}_ball"])
+            paths.append(draw(sub, out / f"{name}_{key}_{detail}.png", f"{name} {key} ({detail})",
+                              cut_half=False))
     return paths
