@@ -28,14 +28,17 @@ def _mesh_case(args):
                          "(steel, carbon, molybdenum, sintered brass)")
     mats = {} if default is not None else file_materials
     solid = solid_model(mesh, mats, default_material=default)
-    return mesh, solid, free_system(solid), 6
+    return mesh, solid, free_system(solid), 6, None
 
 
 def _synchronizer_case(args):
     from synchrofem.fe import assembly
 
-    return assembly.build_case(args.synchronizer, part=args.part, state=args.assembly,
-                               shafts=args.shafts, size_m=args.size_mm * 1e-3)
+    size = (assembly.DEFAULT_SIZE_M.get(args.synchronizer) if args.size_mm is None
+            else args.size_mm * 1e-3)
+    c = assembly.build_case(args.synchronizer, part=args.part, state=args.assembly,
+                            shafts=args.shafts, size_m=size, coupling=args.coupling)
+    return c.model.mesh, c.model.solid, c.system, c.allowed, c.groups
 
 
 def _run(args) -> int:
@@ -48,19 +51,22 @@ def _run(args) -> int:
     if args.mesh:
         if args.synchronizer or args.part or args.assembly:
             raise InputError("mesh", "give either --mesh or --synchronizer, not both")
-        mesh, solid, system, allowed = _mesh_case(args)
+        if args.shafts:
+            raise InputError("shafts", "shafts need --synchronizer with --assembly")
+        mesh, solid, system, allowed, groups = _mesh_case(args)
     else:
         if not args.synchronizer or bool(args.part) == bool(args.assembly):
             raise InputError("synchronizer", "give --synchronizer with exactly one of --part or "
                              "--assembly (or --mesh FILE)")
-        if args.size_mm is None:
-            args.size_mm = 2.0
-        mesh, solid, system, allowed = _synchronizer_case(args)
-    result = solve_modal(system, args.modes, backend=args.backend)
-    free = check_mechanism(system, result, allowed)
+        if args.shafts and not args.assembly:
+            raise InputError("shafts", "shafts need an assembly (--assembly neutral|engaged)")
+        mesh, solid, system, allowed, groups = _synchronizer_case(args)
+    result = solve_modal(system, allowed + args.modes, backend=args.backend)
+    free = check_mechanism(system, result, allowed, groups)
     summary = result.summary()
     summary["timings_s"] = {**solid.timings_s, **summary["timings_s"]}
     summary["free_motions"] = free
+    summary["allowed_rigid"] = allowed
     if args.out:
         out = Path(args.out)
         atomic_write_json(out / "modal.json", summary)
@@ -88,8 +94,12 @@ def register(sub) -> None:
     p.add_argument("--shafts", help="shaft configuration of Table 3.6 (e.g. Lmax-Dmin)")
     p.add_argument("--mesh", help="mesh file .msh/.vtu/.inp with linear or quadratic tets")
     p.add_argument("--material", help="material for every part of --mesh (e.g. steel)")
-    p.add_argument("--modes", type=int, default=10)
-    p.add_argument("--size-mm", type=float, default=None, help="element size (mm)")
+    p.add_argument("--modes", type=int, default=10,
+                   help="flexible modes beyond the rigid modes the case must have (default 10)")
+    p.add_argument("--size-mm", type=float, default=None,
+                   help="element size (mm; default 6 for SC-74, 8 for DC-170 and TC-100)")
+    p.add_argument("--coupling", default="rigid", choices=["rigid", "distributing"],
+                   help="shaft-to-bore coupling: RBE2 (rigid) or RBE3 (distributing)")
     p.add_argument("--backend", default="auto", choices=["auto", "pardiso", "superlu"])
     p.add_argument("--out", help="folder for modal.json, modes.npz, modes.vtu")
     p.add_argument("--json", action="store_true")

@@ -122,3 +122,47 @@ def mesh_size_stats(mesh: meshio.Mesh) -> dict:
 
 
 __all__ = ["box", "tube", "ring", "ring_inplane_hz", "mesh_size_stats", "np"]
+
+
+def coaxial_tubes(tubes, size_m: float, order: int = 2) -> meshio.Mesh:
+    """Separately meshed (non-conformal) coaxial tubes about x, one ``part:<name>`` volume
+    each; ``tubes`` = [(name, x0, x1, r_in, r_out, inner_surface, outer_surface)], the
+    cylindrical faces named ``surf:<name>:<inner_surface>`` / ``<outer_surface>`` and the end
+    faces ``surf:<name>:x0`` / ``x1`` - a small stand-in for an assembly of the geometry API
+    (tests of ties, couplings and bearings)."""
+    require_positive("size_m", size_m, "m")
+    with _gmsh() as gmsh:
+        occ = gmsh.model.occ
+        made = []
+        for name, x0, x1, r_in, r_out, s_in, s_out in tubes:
+            outer = occ.addCylinder(x0, 0, 0, x1 - x0, 0, 0, r_out)
+            inner = occ.addCylinder(x0, 0, 0, x1 - x0, 0, 0, r_in)
+            out, _ = occ.cut([(3, outer)], [(3, inner)])
+            made.append((name, out[0][1], x0, x1, r_in, r_out, s_in, s_out))
+        occ.synchronize()
+        for name, vol, x0, x1, r_in, r_out, s_in, s_out in made:
+            gmsh.model.addPhysicalGroup(3, [vol], name=f"part:{name}")
+            groups: dict[str, list[int]] = {}
+            for _, f in gmsh.model.getBoundary([(3, vol)], oriented=False):
+                bb = gmsh.model.getBoundingBox(2, f)
+                tol = 1e-6
+                if abs(bb[0] - bb[3]) < tol:
+                    groups.setdefault("x0" if abs(bb[0] - x0) < tol else "x1", []).append(f)
+                elif abs(bb[4] - r_out) < 1e-3 * r_out:
+                    groups.setdefault(s_out, []).append(f)
+                else:
+                    groups.setdefault(s_in, []).append(f)
+            for label, tags in groups.items():
+                gmsh.model.addPhysicalGroup(2, tags, name=f"surf:{name}:{label}")
+        gmsh.option.setNumber("Mesh.MeshSizeMax", size_m)
+        gmsh.option.setNumber("Mesh.MeshSizeMin", size_m / 4)
+        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 12)
+        gmsh.option.setNumber("General.NumThreads", 1)
+        gmsh.option.setNumber("Mesh.Algorithm3D", 1)
+        gmsh.option.setNumber("Mesh.ElementOrder", order)
+        gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
+        gmsh.model.mesh.generate(3)
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "tubes.msh"
+            gmsh.write(str(path))
+            return meshio.read(path)

@@ -1,8 +1,8 @@
 """Free mechanisms: which motion does each rigid (zero-frequency) mode describe?
 
-For every rigid mode phi, the mass-weighted projection on the six rigid-body motions of each
-body (translations x, y, z; rotations about the body's axes through the global origin, x =
-shaft axis) gives a share; the motion is named after the largest shares, e.g.
+The rigid modes span a subspace; :func:`free_motions` names a basis of it with rigid-body
+motions (translations x, y, z; rotations about the global axes through the origin, x = shaft
+axis) of all bodies, of groups of bodies (clusters joined by ties) or of single bodies, e.g.
 ``"sleeve: translation x"`` or ``"all bodies: rotation x"``. :func:`check_mechanism` raises an
 ``InputError`` naming the free motions when a constrained study has more rigid modes than it
 allows (a joint or tie left out leaves a mechanism free).
@@ -47,13 +47,79 @@ def name_motion(system: System, phi: np.ndarray, origin=(0.0, 0.0, 0.0)) -> str:
     return ", ".join(n for _, n in names[:3]) or "unnamed motion"
 
 
-def free_motions(system: System, result: ModalResult) -> list[str]:
-    return [name_motion(system, result.modes[:, i]) for i in np.flatnonzero(result.rigid)]
+def _in_span(phi, M, R, d, tol):
+    """Is rigid motion d of R (n, 6) in the span of the M-orthonormal columns of phi? A
+    rotation may be about any parallel axis (plus translations normal to it). Returns (ok, v)
+    with v the motion found."""
+    def perp(x):
+        return x - phi @ (phi.T @ (M @ x))
+
+    v = R[:, d].copy()
+    nv = float(v @ (M @ v))
+    if nv <= 0:
+        return False, v
+    if d >= 3:
+        others = [c for c in range(3) if c != d - 3]
+        A = np.column_stack([perp(R[:, c]) for c in others])
+        b = perp(v)
+        MA = M @ A
+        c = np.linalg.lstsq(A.T @ MA, -(MA.T @ b), rcond=None)[0]
+        v = v + R[:, others] @ c
+    res = perp(v)
+    return float(res @ (M @ res)) <= tol * tol * nv, v
 
 
-def check_mechanism(system: System, result: ModalResult, allowed_rigid: int) -> list[str]:
+def free_motions(system: System, result: ModalResult, groups=None, tol: float = 1e-4) -> list[str]:
+    """Names of a basis of the rigid (zero-frequency) subspace.
+
+    Candidates, in this order: the motion of every single body, of every group in ``groups``
+    (sets of body names, e.g. the clusters of parts joined by ties), of all bodies together; six
+    directions each (translations, rotations about the global axes through the origin, x =
+    shaft axis). A candidate that lies in the rigid subspace and is independent of the ones
+    already taken is named, until the subspace is spanned; what is left is "unnamed motion".
+    """
+    rig = np.flatnonzero(result.rigid)
+    if not len(rig):
+        return []
+    phi = result.modes[:, rig]
+    M = system.M
+    phi = phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))[None, :]
+    # re-orthonormalize in M (degenerate rigid modes)
+    L = np.linalg.cholesky(phi.T @ (M @ phi))
+    phi = np.linalg.solve(L, phi.T).T
+    bodies = list(system.bodies)
+    cands = [(b, [i]) for i, b in enumerate(bodies)]
+    for g in groups or []:
+        idx = [bodies.index(b) for b in sorted(g) if b in bodies]
+        if 1 < len(idx) < len(bodies):
+            cands.append(("+".join(sorted(g)), idx))
+    cands.append(("all bodies", None))
+    taken, names = [], []
+    for label, idx in cands:
+        if idx is None:
+            R = system.rigid_body_vectors()
+        else:
+            R = sum(system.rigid_body_vectors(body=i) for i in idx)
+        for d in range(6):
+            ok, v = _in_span(phi, M, R, d, tol)
+            if not ok:
+                continue
+            for q in taken:
+                v = v - q * (q @ (M @ v))
+            nv = float(v @ (M @ v))
+            if nv <= 1e-6 * float(R[:, d] @ (M @ R[:, d])):
+                continue
+            taken.append(v / np.sqrt(nv))
+            names.append(f"{label}: {_WORDS[DIRECTIONS[d]]}")
+            if len(names) == len(rig):
+                return names
+    return names + ["unnamed motion"] * (len(rig) - len(names))
+
+
+def check_mechanism(system: System, result: ModalResult, allowed_rigid: int,
+                    groups=None) -> list[str]:
     """Names of the free motions; ``InputError`` if there are more than ``allowed_rigid``."""
-    names = free_motions(system, result)
+    names = free_motions(system, result, groups)
     if len(names) > allowed_rigid:
         raise InputError("constraints", f"system is a mechanism: {len(names)} rigid modes, "
                          f"{allowed_rigid} allowed; free motions: " + "; ".join(names))

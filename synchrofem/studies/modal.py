@@ -1,9 +1,17 @@
 """Modal study (thesis 3.4.7, 4.2.1): verification ring, (a) part mesh convergence,
-(b) free-free assemblies, (c) neutral vs engaged, (d) assemblies on the shafts of Table 3.6.
+(b) free-free assemblies with mode shapes, (c) neutral vs engaged sleeve, (d) assemblies on
+the four shaft configurations of Table 3.6.
 
-Every case is one JSON in ``<outdir>/cases`` keyed by a hash of its inputs (resumable), plus
-``modes.npz`` (for the modal-superposition transient) and ``modes.vtu`` of assemblies.
-Cases that need the geometry (issue 3) are recorded as skipped while it is unavailable.
+Every case is one JSON in ``<outdir>/cases`` keyed by a hash of its inputs, written when it
+finishes (a killed run loses nothing finished); assemblies also keep ``modes/<key>.npz``
+(:class:`~synchrofem.fe.modal.ModalResult`, for the modal-superposition transient) and the
+free-free ones ``modes/<key>.vtu``. A case whose mesh cannot be made is recorded as skipped
+and retried on the next run; a mechanism (more rigid modes than the tie/bearing graph
+allows) is stored with the names of its free motions. Part convergence stops refining a
+part once its first flexible frequency moves by less than ``convergence_tol``.
+
+Mode counts: ``modes`` flexible modes are solved beyond the rigid modes the case must have
+(the neutral free-free assembly is two unconnected clusters, 12 rigid modes).
 """
 
 from __future__ import annotations
@@ -15,9 +23,13 @@ import numpy as np
 
 from synchrofem.errors import InputError
 from synchrofem.progress import Progress
-from synchrofem.store import ResultStore, atomic_savefig, atomic_write_text, params_hash
+from synchrofem.store import ResultStore, atomic_savefig, atomic_write_csv, atomic_write_json, \
+    atomic_write_text, params_hash
 
 
+# ---------------------------------------------------------------------------------------------
+# cases
+# ---------------------------------------------------------------------------------------------
 def _ring_case(cfg, h_mm):
     from synchrofem.fe import shapes
     from synchrofem.fe.materials import material
@@ -25,103 +37,365 @@ def _ring_case(cfg, h_mm):
     from synchrofem.fe.solid import solid_model
     from synchrofem.fe.system import free_system
 
-    R, t, b = (v * 1e-3 for v in cfg["ring"])
+    R, t, b = (v * 1e-3 for v in cfg["verification"]["ring"])
     steel = material("steel")
     s = solid_model(shapes.ring(R, t, b, h_mm * 1e-3), {"ring": steel})
     r = solve_modal(free_system(s), 12)
     return {"size_mm": h_mm, "dofs": r.dofs, "frequencies_hz": r.frequencies_hz,
             "rigid_modes": r.n_rigid, "residual_max": float(r.backward_errors.max()),
+            "first_flexible_hz": float(r.flexible_hz[0]),
             "closed_form_n2_hz": shapes.ring_inplane_hz(2, steel.youngs_modulus_Pa,
                                                         steel.density_kg_m3, R, t),
             "timings_s": {**s.timings_s, **r.timings_s}}
 
 
-def _syn_case(outdir, key, **kw):
-    from synchrofem.fe.assembly import build_case
-    from synchrofem.fe.modal import solve_modal, write_mode_vtu
+def _solve(model, syn, n_flexible, shafts=None, coupling="rigid"):
+    """(system, result, free motion names or the mechanism error)."""
+    from synchrofem.fe.assembly import build_system
+    from synchrofem.fe.modal import solve_modal
     from synchrofem.fe.singular import check_mechanism
 
-    n_modes = kw.pop("modes")
+    case = build_system(syn, model, shafts, coupling)
+    system, allowed = case.system, case.allowed
+    r = solve_modal(system, allowed + n_flexible)
     try:
-        mesh, solid, system, allowed = build_case(**kw)
+        free, error = check_mechanism(system, r, allowed, case.groups), None
     except InputError as exc:
-        return {"skipped": str(exc), **kw}
-    r = solve_modal(system, n_modes)
-    free = check_mechanism(system, r, allowed)
-    if kw.get("part") is None:
+        free, error = None, str(exc)
+    return system, r, allowed, free, error
+
+
+def _summary(model, r, allowed, free, error) -> dict:
+    from synchrofem.fe.assembly import tie_rigid_residual
+
+    s = r.summary()
+    flex = r.flexible_hz
+    return {**s, "allowed_rigid": allowed, "free_motions": free, "error": error,
+            "flexible_hz": flex, "first_flexible_hz": float(flex[0]) if len(flex) else None,
+            "residual_max": float(np.max(r.backward_errors)),
+            "timings_s": {**model.solid.timings_s, **s["timings_s"]},
+            "ties": model.info["ties"], "tie_mass_change": model.tie_mass_change,
+            "tie_rigid_residual": tie_rigid_residual(model), "nodes": model.info["nodes"],
+            "mesh_quality": model.info.get("mesh_quality")}
+
+
+class _Models:
+    """The last meshed/tied/assembled case model, reused while consecutive cases share it."""
+
+    def __init__(self):
+        self.key, self.model = None, None
+
+    def get(self, syn, **kw):
+        from synchrofem.fe.assembly import case_model
+
+        key = (syn.name, tuple(sorted(kw.items())))
+        if key != self.key:
+            self.key, self.model = None, None       # free the old K, M first
+            self.model = case_model(syn, **kw)
+            self.key = key
+        return self.model
+
+
+def _mesh_job(name, part, state, size):
+    from synchrofem import mesh as gm
+
+    if part is not None:
+        gm.part_mesh(name, part, size_m=size)
+    else:
+        gm.assembly_mesh(name, state, size_m=size)
+
+
+def premesh(name, part, state, size) -> str | None:
+    """Make (or find) the cached mesh in a forked child: gmsh aborts the whole process on
+    some high-order optimisation failures (C++ ``std::runtime_error``), which must not kill
+    the study. Returns None when the mesh exists, else why not."""
+    import multiprocessing as mp
+
+    ctx = mp.get_context("fork")
+    p = ctx.Process(target=_mesh_job, args=(name, part, state, size))
+    p.start()
+    p.join()
+    if p.exitcode == 0:
+        return None
+    return f"meshing {name} {part or state} at {size * 1e3:g} mm failed (exit code {p.exitcode})"
+
+
+def _syn_case(outdir, key, kind, params, n_flexible, models):
+    from synchrofem import catalog
+    from synchrofem.fe.modal import write_mode_vtu
+    from synchrofem.mesh.build import MeshError
+
+    syn = catalog.load(params["name"])
+    size = params["size_mm"] * 1e-3
+    why = premesh(syn.name, params.get("part"), params.get("state"), size)
+    if why:
+        return {"skipped": why, **params}
+    try:
+        if kind == "part":
+            model = models.get(syn, part=params["part"], size_m=size)
+        else:
+            model = models.get(syn, state=params["state"], size_m=size)
+    except (InputError, MeshError) as exc:
+        return {"skipped": str(exc), **params}
+    system, r, allowed, free, error = _solve(model, syn, n_flexible, params.get("shafts"),
+                                             params.get("coupling", "rigid"))
+    if kind != "part":
         r.save(outdir / "modes" / f"{key}.npz")
-        write_mode_vtu(outdir / "modes" / f"{key}.vtu", mesh, solid, r)
-    return {**kw, **r.summary(), "free_motions": free,
-            "first_flexible_hz": float(r.flexible_hz[0]) if len(r.flexible_hz) else None}
+    if kind == "assembly":
+        write_mode_vtu(outdir / "modes" / f"{key}.vtu", model.mesh, model.solid, r)
+    return {**params, **_summary(model, r, allowed, free, error)}
 
 
-def cases(config):
-    out = [("ring", {"size_mm": h}) for h in config["ring_sizes_mm"]]
+def cases(config) -> list[tuple[str, dict]]:
+    """(kind, params) in run order; cases sharing a mesh are consecutive."""
     from synchrofem import catalog
 
+    out = [("ring", {"size_mm": h}) for h in config["verification"]["ring_sizes_mm"]]
     for name in config["synchronizers"]:
         syn = catalog.load(name)
         for p in syn.parts:
             for h in config["convergence_sizes_mm"]:
-                out.append(("part", {"name": name, "part": p.key, "size_m": h * 1e-3}))
+                out.append(("part", {"name": name, "part": p.key, "size_mm": float(h)}))
+    for name in config["synchronizers"]:
+        h = float(config["assembly_size_mm"][name])
         for st in config["states"]:
-            out.append(("assembly", {"name": name, "state": st,
-                                     "size_m": config["assembly_size_mm"] * 1e-3}))
-        for sh in config["shafts"]:
-            out.append(("assembly", {"name": name, "state": "neutral", "shafts": sh,
-                                     "size_m": config["assembly_size_mm"] * 1e-3}))
+            out.append(("assembly", {"name": name, "state": st, "size_mm": h}))
+            shafts = config["shafts_cfg"]
+            if st in shafts["states"]:
+                for sh in shafts["configs"]:
+                    out.append(("shafts", {"name": name, "state": st, "shafts": sh,
+                                           "size_mm": h, "coupling": shafts["coupling"]}))
     return out
+
+
+def geometry_params(kind, params):
+    """The geometry parameters a case's mesh is made from (so that a changed geometry or
+    assumption recomputes the case; the mesh cache is keyed the same way)."""
+    import dataclasses
+
+    from synchrofem import catalog
+    from synchrofem.mesh import params as P
+
+    if kind == "ring":
+        return None
+    syn = catalog.load(params["name"])
+    if kind == "part":
+        return dataclasses.asdict(P.part_params(syn, params["part"]))
+    return dataclasses.asdict(P.assembly_params(syn, params["state"]))
+
+
+def case_key(kind, params, n_flexible) -> str:
+    return f"{kind}-{params_hash([kind, params, n_flexible, geometry_params(kind, params)])}"
 
 
 def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     outdir = Path(outdir)
     store = ResultStore(outdir / "cases")
     todo = cases(config)
+    n_flex = int(config["modes"])
+    atomic_write_json(outdir / "index.json", [case_key(k, p, n_flex) for k, p in todo])
     bar = Progress(len(todo), "modal") if progress else None
-    converged: dict = {}
-    done = skipped = 0
+    tol = float(config["convergence_tol"])
+    history: dict = {}
+    models = _Models()
+    done = skipped = errors = 0
     for kind, params in todo:
-        key = f"{kind}-{params_hash([kind, params, config['modes']])}"
-        conv_key = (params.get("name"), params.get("part"))
-        if kind == "part" and converged.get(conv_key):
-            res = None
+        key = case_key(kind, params, n_flex)
+        conv = (params.get("name"), params.get("part"))
+        res = None
+        if kind == "part" and history.get(conv, {}).get("converged"):
+            pass                                     # finer sizes not needed
         elif key in store:
             res = store.get(key)
         else:
             res = (_ring_case(config, params["size_mm"]) if kind == "ring"
-                   else _syn_case(outdir, key, modes=config["modes"], **params))
-            if not res.get("skipped"):      # retried on the next run (geometry may exist)
-                store.put(key, {"kind": kind, **res})
+                   else _syn_case(outdir, key, kind, params, n_flex, models))
+            if not res.get("skipped"):
+                store.put(key, {"kind": kind, "key": key, **res})
         if res is not None and kind == "part" and not res.get("skipped"):
-            hist = converged.setdefault(("hist",) + conv_key, [])
-            hist.append(res["first_flexible_hz"])
-            if len(hist) > 1 and abs(hist[-1] / hist[-2] - 1) < config["convergence_tol"]:
-                converged[conv_key] = True
+            h = history.setdefault(conv, {"f": []})
+            h["f"].append(res["first_flexible_hz"])
+            if len(h["f"]) > 1 and abs(h["f"][-1] / h["f"][-2] - 1) < tol:
+                h["converged"] = True
         skipped += bool(res and res.get("skipped"))
-        done += res is not None
+        errors += bool(res and res.get("error"))
+        done += res is not None and not res.get("skipped")
         if bar:
-            bar.advance(note=key)
-    table = _table(store)
-    atomic_write_text(outdir / "cases.csv", table)
-    return {"cases": done, "skipped": skipped, "csv": str(outdir / "cases.csv")}
+            bar.advance(note=f"{kind} {params.get('name', '')} {params.get('part') or params.get('state') or ''} {params.get('shafts') or ''}")
+    models = None
+    tables = write_tables(outdir, store, config)
+    figs = figures(outdir)
+    return {"cases": done, "skipped": skipped, "mechanisms": errors, **tables,
+            "figures": [str(f) for f in figs]}
 
 
-def _table(store) -> str:
-    lines = ["key,kind,synchronizer,part,state,shafts,size_mm,dofs,rigid_modes,"
-             "first_flexible_hz,residual_max,skipped"]
-    for k in store.keys():
-        r = store.get(k)
-        f = r.get("first_flexible_hz")
-        if r["kind"] == "ring":
-            fr = np.array(r["frequencies_hz"])
-            f = float(fr[r["rigid_modes"]])
-        res = r.get("residual_max", max(r.get("residuals", [0]) or [0]))
-        size = r.get("size_mm", (r.get("size_m") or 0) * 1e3)
-        lines.append(",".join(str(x) for x in (
-            k, r["kind"], r.get("name", ""), r.get("part", "") or "", r.get("state", "") or "",
-            r.get("shafts", "") or "", size, r.get("dofs", ""), r.get("rigid_modes", ""),
-            f if f is not None else "", res, bool(r.get("skipped")))))
-    return "\n".join(lines) + "\n"
+# ---------------------------------------------------------------------------------------------
+# tables (from the stored cases only)
+# ---------------------------------------------------------------------------------------------
+def _load_cases(outdir: Path) -> list[dict]:
+    """The stored cases of the current configuration (``index.json``; cases of an older
+    configuration or geometry stay on disk but are not reported)."""
+    outdir = Path(outdir)
+    paths = sorted((outdir / "cases").glob("*.json"))
+    index = outdir / "index.json"
+    if index.exists():
+        keep = set(json.loads(index.read_text()))
+        paths = [p for p in paths if p.stem in keep]
+    return [json.loads(p.read_text()) for p in paths]
+
+
+def _flex(r, k):
+    f = list(r.get("flexible_hz") or [])
+    return [float(x) for x in f[:k]] + [""] * (k - len(f[:k]))
+
+
+def convergence_rows(rs):
+    rows = []
+    parts = sorted({(r["name"], r["part"]) for r in rs if r["kind"] == "part"})
+    for name, part in parts:
+        seq = sorted((r for r in rs if r["kind"] == "part" and r["name"] == name
+                      and r["part"] == part), key=lambda r: -r["size_mm"])
+        prev = None
+        for r in seq:
+            f1 = r["first_flexible_hz"]
+            change = "" if prev is None else f1 / prev - 1
+            rows.append([name, part, r["size_mm"], r["dofs"], r["rigid_modes"], change,
+                         r["residual_max"], *_flex(r, 6)])
+            prev = f1
+    return rows
+
+
+def assembly_rows(rs):
+    rows = []
+    for r in sorted((r for r in rs if r["kind"] in ("assembly", "shafts")),
+                    key=lambda r: (r["name"], r["state"], r.get("shafts") or "")):
+        rows.append([r["name"], r["state"], r.get("shafts") or "free-free", r["size_mm"],
+                     r["dofs"], r["rigid_modes"], r["allowed_rigid"], r["residual_max"],
+                     r["tie_mass_change"], r["error"] or "", *_flex(r, 10)])
+    return rows
+
+
+def write_tables(outdir: Path, store, config) -> dict:
+    rs = _load_cases(outdir)
+    conv = outdir / "convergence.csv"
+    atomic_write_csv(conv, ["synchronizer", "part", "size_mm", "dofs", "rigid_modes",
+                            "change_first_flexible", "residual_max"]
+                     + [f"f{i}_hz" for i in range(1, 7)], convergence_rows(rs))
+    asm = outdir / "assemblies.csv"
+    atomic_write_csv(asm, ["synchronizer", "state", "shafts", "size_mm", "dofs", "rigid_modes",
+                           "allowed_rigid", "residual_max", "tie_mass_change", "mechanism"]
+                     + [f"f{i}_hz" for i in range(1, 11)], assembly_rows(rs))
+    ring = [[r["size_mm"], r["dofs"], r["first_flexible_hz"], r["closed_form_n2_hz"],
+             r["residual_max"]] for r in sorted((r for r in rs if r["kind"] == "ring"),
+                                                key=lambda r: -r["size_mm"])]
+    atomic_write_csv(outdir / "ring.csv", ["size_mm", "dofs", "n2_hz", "closed_form_hz",
+                                           "residual_max"], ring)
+    thesis = config.get("thesis_first_flexible_hz", {})
+    comp = []
+    for r in rs:
+        if r["kind"] != "assembly":
+            continue
+        ref = thesis.get(r["name"], {}).get(r["state"])
+        comp.append({"synchronizer": r["name"], "state": r["state"], "size_mm": r["size_mm"],
+                     "rigid_modes": r["rigid_modes"], "first_flexible_hz": r["first_flexible_hz"],
+                     "thesis_hz": ref, "ratio": (r["first_flexible_hz"] / ref) if ref else None})
+    comp.sort(key=lambda c: (c["synchronizer"], c["state"]))
+    atomic_write_json(outdir / "comparison.json", comp)
+    atomic_write_text(outdir / "summary.md", markdown(rs, comp))
+    return {"convergence_csv": str(conv), "assemblies_csv": str(asm),
+            "comparison": str(outdir / "comparison.json")}
+
+
+def _hz(x):
+    return "" if x in (None, "") else f"{x:,.0f}"
+
+
+def markdown(rs, comp) -> str:
+    """README-ready tables from the stored cases."""
+    out = ["### (a) Parts, free-free, at the converged size (first 3 flexible modes, Hz)", "",
+           "| synchronizer | part | size mm | DOF | rigid | f1 | f2 | f3 | last change of f1 |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    rows = convergence_rows(rs)
+    last = {}
+    for row in rows:
+        last[(row[0], row[1])] = row
+    for (name, part), row in sorted(last.items()):
+        ch = row[5]
+        out.append(f"| {name} | {part} | {row[2]:g} | {row[3]:,} | {row[4]} | {_hz(row[7])} | "
+                   f"{_hz(row[8])} | {_hz(row[9])} | "
+                   f"{'' if ch == '' else f'{100 * ch:+.2f} %'} |")
+    out += ["", "### (b, c) Assemblies, free-free: first flexible mode vs the thesis", "",
+            "| synchronizer | state | size mm | rigid modes | synchrofem f1 (Hz) | thesis (Hz) | "
+            "ratio |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for c in comp:
+        ratio = "" if c["ratio"] is None else f"{c['ratio']:.2f}"
+        out.append(f"| {c['synchronizer']} | {c['state']} | {c['size_mm']:g} | "
+                   f"{c['rigid_modes']} | {_hz(c['first_flexible_hz'])} | "
+                   f"{_hz(c['thesis_hz']) or 'not given'} | {ratio} |")
+    out += ["", "### (d) Assemblies on the shafts of Table 3.6 (first 4 flexible modes, Hz)", "",
+            "| synchronizer | state | shafts | rigid modes | f1 | f2 | f3 | f4 |",
+            "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for row in assembly_rows(rs):
+        if row[2] == "free-free":
+            continue
+        out.append(f"| {row[0]} | {row[1]} | {row[2]} | {row[5]} | "
+                   + " | ".join(_hz(x) for x in row[10:14]) + " |")
+    return "\n".join(out) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------
+# figures (from saved results only)
+# ---------------------------------------------------------------------------------------------
+def _outer_faces(cells10: np.ndarray) -> np.ndarray:
+    t = cells10[:, :4]
+    f = np.vstack([t[:, [0, 1, 2]], t[:, [0, 3, 1]], t[:, [1, 3, 2]], t[:, [2, 3, 0]]])
+    _, inv, cnt = np.unique(np.sort(f, axis=1), axis=0, return_inverse=True, return_counts=True)
+    return f[cnt[inv.ravel()] == 1]
+
+
+def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int = 10) -> Path:
+    """Grid of deformed outer surfaces (front half, z >= 0), coloured by |u| (Fig. 4.4): the
+    ``max_modes`` modes after the first ``skip`` (the rigid ones)."""
+    import matplotlib.pyplot as plt
+    import meshio
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    m = meshio.read(vtu)
+    cells = np.vstack([c.data for c in m.cells if c.type == "tetra10"])
+    faces = _outer_faces(cells)
+    P = m.points
+    keep = P[faces][:, :, 2].mean(1) >= -1e-9
+    faces = faces[keep]
+    names = sorted(m.point_data)[skip:skip + max_modes]
+    ext = float((P.max(0) - P.min(0)).max())
+    cols = 5
+    rows = int(np.ceil(len(names) / cols))
+    fig = plt.figure(figsize=(3.2 * cols, 3.0 * rows))
+    cmap = plt.get_cmap("viridis")
+    for i, name in enumerate(names):
+        u = np.asarray(m.point_data[name])
+        mag = np.linalg.norm(u, axis=1)
+        scale = 0.06 * ext / max(mag.max(), 1e-300)
+        X = (P + scale * u) * 1e3
+        tri = X[faces]
+        c = mag[faces].mean(1) / max(mag.max(), 1e-300)
+        ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
+        ax.add_collection3d(Poly3DCollection(tri, facecolors=cmap(c), edgecolors="none"))
+        lo, hi = X.min(0), X.max(0)
+        cen, rad = (lo + hi) / 2, (hi - lo).max() / 2
+        ax.set_xlim(cen[0] - rad, cen[0] + rad)
+        ax.set_ylim(cen[1] - rad, cen[1] + rad)
+        ax.set_zlim(cen[2] - rad, cen[2] + rad)
+        ax.view_init(elev=20, azim=-55)
+        ax.set_box_aspect((1, 1, 1), zoom=1.4)
+        ax.set_axis_off()
+        mode, f = name.split("_")[1], name.split("_")[2]
+        ax.set_title(f"mode {int(mode)}: {f.replace('Hz', ' Hz')}", fontsize=9)
+    fig.suptitle(title)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.9, wspace=0, hspace=0.1)
+    out = atomic_savefig(fig, png, dpi=90)
+    plt.close(fig)
+    return out
 
 
 def figures(outdir: Path) -> list[Path]:
@@ -131,16 +405,83 @@ def figures(outdir: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     outdir = Path(outdir)
-    rings = [json.loads(p.read_text()) for p in sorted((outdir / "cases").glob("ring-*.json"))]
+    rs = _load_cases(outdir)
     made = []
+    rings = sorted((r for r in rs if r["kind"] == "ring"), key=lambda r: r["dofs"])
     if rings:
-        rings.sort(key=lambda r: r["dofs"])
         fig, ax = plt.subplots(figsize=(5, 3.5))
-        f2 = [r["frequencies_hz"][r["rigid_modes"]] for r in rings]
-        ax.semilogx([r["dofs"] for r in rings], f2, "o-", label="synchrofem P2")
+        ax.semilogx([r["dofs"] for r in rings], [r["first_flexible_hz"] for r in rings], "o-",
+                    label="synchrofem P2")
         ax.axhline(rings[0]["closed_form_n2_hz"], ls="--", c="k", label="thin-ring closed form")
         ax.set_xlabel("DOF"), ax.set_ylabel("first flexible mode (Hz)"), ax.legend()
         ax.set_title("free ring R=50, t=4, b=6 mm: n=2 in-plane mode")
         made.append(atomic_savefig(fig, outdir / "ring_convergence.png", dpi=120))
+        plt.close(fig)
+    parts = [r for r in rs if r["kind"] == "part"]
+    for name in sorted({r["name"] for r in parts}):
+        mine = [r for r in parts if r["name"] == name]
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4))
+        final = {}
+        for part in sorted({r["part"] for r in mine}):
+            seq = sorted((r for r in mine if r["part"] == part), key=lambda r: -r["size_mm"])
+            f_fine = seq[-1]["first_flexible_hz"]
+            ax.plot([r["size_mm"] for r in seq],
+                    [100 * (r["first_flexible_hz"] / f_fine - 1) for r in seq], "o-",
+                    label=f"{part} ({f_fine:,.0f} Hz)")
+            final[part] = seq[-1]
+        ax.invert_xaxis(), ax.axhline(1.0, ls=":", c="k")
+        ax.set_xlabel("element size (mm)")
+        ax.set_ylabel("first flexible frequency vs finest (%)")
+        ax.set_title(f"{name}: mesh convergence (P2 tets, free-free)"), ax.legend(fontsize=8)
+        width = 0.8 / 6
+        for i, (part, r) in enumerate(final.items()):
+            f = r["flexible_hz"][:6]
+            bx.bar(i + width * (np.arange(len(f)) - 2.5), f, width)
+        bx.set_xticks(range(len(final)), [f"{p}\n({r['size_mm']:g} mm)" for p, r in final.items()],
+                      fontsize=8)
+        bx.set_yscale("log"), bx.set_ylabel("flexible modes 1-6 (Hz)")
+        bx.set_title(f"{name}: converged parts (6 rigid modes each)")
+        fig.tight_layout()
+        made.append(atomic_savefig(fig, outdir / f"parts_{name}.png", dpi=110))
+        plt.close(fig)
+    asm = [r for r in rs if r["kind"] == "assembly"]
+    for r in asm:
+        vtu = outdir / "modes" / f"{r['key']}.vtu"
+        if vtu.exists():
+            made.append(render_modes(vtu, outdir / f"modes_{r['name']}_{r['state']}.png",
+                                     f"{r['name']} {r['state']}, free-free: first 10 flexible "
+                                     f"modes ({r['rigid_modes']} rigid modes omitted)",
+                                     skip=r["rigid_modes"]))
+    if asm:
+        names = sorted({r["name"] for r in asm})
+        fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.6), squeeze=False)
+        for ax, name in zip(axes[0], names):
+            for r in sorted((r for r in asm if r["name"] == name), key=lambda r: r["state"]):
+                f = r["flexible_hz"][:10]
+                ax.plot(range(1, len(f) + 1), f, "o-", label=r["state"])
+            ax.set_xlabel("flexible mode"), ax.set_ylabel("frequency (Hz)"), ax.set_title(name)
+            ax.legend()
+        fig.suptitle("sleeve position: neutral vs engaged (free-free, rigid modes omitted)")
+        fig.tight_layout()
+        made.append(atomic_savefig(fig, outdir / "neutral_vs_engaged.png", dpi=110))
+        plt.close(fig)
+    sh = [r for r in rs if r["kind"] == "shafts"]
+    if sh:
+        names = sorted({r["name"] for r in sh})
+        states = sorted({r["state"] for r in sh})
+        fig, axes = plt.subplots(len(states), len(names), figsize=(4.2 * len(names),
+                                                                   3.4 * len(states)),
+                                 squeeze=False)
+        for i, st in enumerate(states):
+            for j, name in enumerate(names):
+                ax = axes[i][j]
+                for r in sorted((r for r in sh if r["name"] == name and r["state"] == st),
+                                key=lambda r: r["shafts"]):
+                    f = r["flexible_hz"][:10]
+                    ax.semilogy(range(1, len(f) + 1), f, "o-", label=r["shafts"])
+                ax.set_title(f"{name} {st} on shafts"), ax.set_xlabel("flexible mode")
+                ax.set_ylabel("Hz"), ax.legend(fontsize=7)
+        fig.tight_layout()
+        made.append(atomic_savefig(fig, outdir / "shafts.png", dpi=110))
         plt.close(fig)
     return made
