@@ -6,7 +6,7 @@ SF     := $(VENV)/bin/synchrofem
 STAMP  := $(VENV)/.installed-stamp
 
 # Studies that `make study` runs (each is studies/<name>.toml; results in results/<name>/).
-STUDIES := analytic shift doe_analytic
+STUDIES := analytic shift doe_analytic modal
 
 .PHONY: setup test study study-analytic study-shift study-modal study-doe-analytic \
         bench figures meshes assumptions clean
