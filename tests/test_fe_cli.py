@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from synchrofem.cli import main
 from synchrofem.fe import shapes
 
@@ -26,3 +28,14 @@ def test_modal_bad_material_exits_2(tmp_path, capsys):
     assert main(["modal", "--mesh", str(path), "--material", "unobtainium"]) == 2
     assert "material" in capsys.readouterr().err
     assert main(["modal", "--mesh", str(tmp_path / "none.msh"), "--material", "steel"]) == 2
+
+
+def test_band_mode_returns_exactly_the_modes_inside_the_band(capsys):
+    args = ["modal", "--synchronizer", "SC-74", "--part", "detent", "--size-mm", "8", "--json"]
+    assert main(args + ["--modes", "6"]) == 0
+    full = json.loads(capsys.readouterr().out)["frequencies_hz"]
+    flex = [f for f in full if f > 1.0]
+    lo, hi = 0.5 * (flex[0] + flex[1]), 0.5 * (flex[3] + flex[4])
+    assert main(args + ["--band-hz", str(lo), str(hi)]) == 0
+    band = json.loads(capsys.readouterr().out)["frequencies_hz"]
+    assert band == pytest.approx(flex[1:4], rel=1e-8)

@@ -1,7 +1,8 @@
 """``synchrofem modal``: natural frequencies of a part, an assembly or any tetrahedral mesh.
 
     synchrofem modal --synchronizer SC-74 (--part NAME | --assembly neutral|engaged)
-                     [--shafts CONFIG] [--modes N] [--size-mm X] [--out DIR] [--json]
+                     [--shafts CONFIG] [--modes N | --band-hz LOW HIGH] [--size-mm X]
+                     [--out DIR] [--json]
     synchrofem modal --mesh FILE (.msh/.vtu/.inp) --material steel [--modes N] [--json]
 
 ``--json`` prints frequencies_hz, rigid_modes, residuals (backward errors), dofs and timings.
@@ -9,7 +10,6 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from synchrofem.errors import InputError, require_positive
@@ -61,8 +61,16 @@ def _run(args) -> int:
         if args.shafts and not args.assembly:
             raise InputError("shafts", "shafts need an assembly (--assembly neutral|engaged)")
         mesh, solid, system, allowed, groups = _synchronizer_case(args)
-    result = solve_modal(system, allowed + args.modes, backend=args.backend)
-    free = check_mechanism(system, result, allowed, groups)
+    kw = {}
+    if args.band_hz is not None:
+        lo, hi = args.band_hz
+        if not 0 <= lo < hi:
+            raise InputError("band-hz", f"needs 0 <= LOW < HIGH Hz, got {lo:g} {hi:g}")
+        kw["band_hz"] = (lo, hi)
+    result = solve_modal(system, allowed + args.modes, backend=args.backend, **kw)
+    # rigid modes are only all found when the band starts at 0 Hz
+    free = (check_mechanism(system, result, allowed, groups)
+            if args.band_hz is None or args.band_hz[0] == 0 else [])
     summary = result.summary()
     summary["timings_s"] = {**solid.timings_s, **summary["timings_s"]}
     summary["free_motions"] = free
@@ -80,8 +88,8 @@ def _run(args) -> int:
     for i, (f, e) in enumerate(zip(result.frequencies_hz, result.backward_errors)):
         tag = "rigid" if result.rigid[i] else ""
         print(f"{i + 1:3d} {f:14.4f} Hz  backward error {e:.1e} {tag}")
-    for name in free:
-        print(f"    free motion: {name}", file=sys.stderr)
+    for name in free:  # the rigid-body motions the case allows (more would have raised)
+        print(f"    rigid-body motion: {name}")
     return 0
 
 
@@ -96,6 +104,8 @@ def register(sub) -> None:
     p.add_argument("--material", help="material for every part of --mesh (e.g. steel)")
     p.add_argument("--modes", type=int, default=10,
                    help="flexible modes beyond the rigid modes the case must have (default 10)")
+    p.add_argument("--band-hz", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
+                   help="all modes with LOW <= f <= HIGH Hz instead of the lowest --modes")
     p.add_argument("--size-mm", type=float, default=None,
                    help="element size (mm; default 6 for SC-74, 8 for DC-170 and TC-100)")
     p.add_argument("--coupling", default="rigid", choices=["rigid", "distributing"],
