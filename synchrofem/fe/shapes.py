@@ -44,9 +44,14 @@ def _finish(gmsh, name: str, size_m: float, order: int, axis_faces) -> meshio.Me
     for label, tags in axis_faces.items():
         if tags:
             gmsh.model.addPhysicalGroup(2, tags, name=f"surf:{name}:{label}")
+    return _generate(gmsh, size_m, order, curvature=0)
+
+
+def _generate(gmsh, size_m: float, order: int, curvature: int = 0) -> meshio.Mesh:
+    """Mesh the current gmsh model deterministically and read it back with meshio."""
     gmsh.option.setNumber("Mesh.MeshSizeMax", size_m)
     gmsh.option.setNumber("Mesh.MeshSizeMin", size_m / 4)
-    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
+    gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", curvature)
     gmsh.option.setNumber("General.NumThreads", 1)
     gmsh.option.setNumber("Mesh.Algorithm3D", 1)
     gmsh.option.setNumber("Mesh.ElementOrder", order)
@@ -55,8 +60,7 @@ def _finish(gmsh, name: str, size_m: float, order: int, axis_faces) -> meshio.Me
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "shape.msh"
         gmsh.write(str(path))
-        mesh = meshio.read(path)
-    return mesh
+        return meshio.read(path)
 
 
 def _faces_at(gmsh, axis: int, value: float, tol: float):
@@ -154,15 +158,4 @@ def coaxial_tubes(tubes, size_m: float, order: int = 2) -> meshio.Mesh:
                     groups.setdefault(s_in, []).append(f)
             for label, tags in groups.items():
                 gmsh.model.addPhysicalGroup(2, tags, name=f"surf:{name}:{label}")
-        gmsh.option.setNumber("Mesh.MeshSizeMax", size_m)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", size_m / 4)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 12)
-        gmsh.option.setNumber("General.NumThreads", 1)
-        gmsh.option.setNumber("Mesh.Algorithm3D", 1)
-        gmsh.option.setNumber("Mesh.ElementOrder", order)
-        gmsh.option.setNumber("Mesh.HighOrderOptimize", 0)
-        gmsh.model.mesh.generate(3)
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "tubes.msh"
-            gmsh.write(str(path))
-            return meshio.read(path)
+        return _generate(gmsh, size_m, order, curvature=12)
