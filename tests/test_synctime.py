@@ -14,7 +14,7 @@ from synchrofem.errors import InputError, PhysicsWarning
 def ode_sync_time(I, W, Mm, T, M0, Td):
     """Integrate I dW/dt = -(M(t) - Td) with an event at W = 0 (piecewise: the kink at T)."""
     def rhs(t, y):
-        M = M0 + (Mm - M0) * min(t / T, 1.0) if T > 0 else Mm
+        M = M0 + (Mm - M0) * (min(t, T) / T) if T > 0 else Mm
         return [-(M - Td) / I, M * y[0]]
 
     ev = lambda t, y: y[0]  # noqa: E731
