@@ -15,17 +15,21 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 from synchrofem.store import atomic_savefig  # noqa: E402
 
 
+def outer_faces(tets: np.ndarray) -> np.ndarray:
+    """Corner triangles that belong to one tetrahedron only (``tets``: (n, >=4) connectivity)."""
+    t = tets[:, :4]
+    f = np.vstack([t[:, [0, 1, 2]], t[:, [0, 3, 1]], t[:, [1, 3, 2]], t[:, [2, 3, 0]]])
+    _, inv, cnt = np.unique(np.sort(f, axis=1), axis=0, return_inverse=True, return_counts=True)
+    return f[cnt[inv.ravel()] == 1]
+
+
 def boundary_triangles(mesh):
     """Outer faces of every tetra10 block (corner nodes), with the index of their part."""
     faces_all, owner = [], []
     for i, blk in enumerate(b for b in mesh.cells if b.type == "tetra10"):
-        t = blk.data[:, :4]
-        f = np.vstack([t[:, [0, 1, 2]], t[:, [0, 3, 1]], t[:, [1, 3, 2]], t[:, [2, 3, 0]]])
-        key = np.sort(f, axis=1)
-        _, inv, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-        outer = cnt[inv.ravel()] == 1
-        faces_all.append(f[outer])
-        owner.append(np.full(outer.sum(), i))
+        f = outer_faces(blk.data)
+        faces_all.append(f)
+        owner.append(np.full(len(f), i))
     return np.vstack(faces_all), np.concatenate(owner)
 
 
@@ -40,6 +44,15 @@ def part_submesh(mesh, keys):
     conn = np.vstack(cells)
     used, inv = np.unique(conn, return_inverse=True)
     return meshio.Mesh(mesh.points[used], [("tetra10", inv.reshape(conn.shape))])
+
+
+def equal_axes(ax, points) -> None:
+    """Equal scales on the three axes of a 3D plot, centred on ``points`` (n, 3)."""
+    lo, hi = points.min(0), points.max(0)
+    c, r = (lo + hi) / 2, (hi - lo).max() / 2
+    ax.set_xlim(c[0] - r, c[0] + r)
+    ax.set_ylim(c[1] - r, c[1] + r)
+    ax.set_zlim(c[2] - r, c[2] + r)
 
 
 def render(mesh, path: Path, title: str = "", cut_half: bool = True) -> Path:
@@ -59,11 +72,7 @@ def render(mesh, path: Path, title: str = "", cut_half: bool = True) -> Path:
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     ax.add_collection3d(Poly3DCollection(tri, facecolors=colours, edgecolors="none"))
-    lo, hi = P.min(0), P.max(0)
-    c, r = (lo + hi) / 2, (hi - lo).max() / 2
-    ax.set_xlim(c[0] - r, c[0] + r)
-    ax.set_ylim(c[1] - r, c[1] + r)
-    ax.set_zlim(c[2] - r, c[2] + r)
+    equal_axes(ax, P)
     ax.view_init(elev=25, azim=-60)
     ax.set_xlabel("x (axis) [mm]")
     ax.set_ylabel("y [mm]")

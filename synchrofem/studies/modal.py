@@ -346,13 +346,6 @@ def markdown(rs, comp) -> str:
 # ---------------------------------------------------------------------------------------------
 # figures (from saved results only)
 # ---------------------------------------------------------------------------------------------
-def _outer_faces(cells10: np.ndarray) -> np.ndarray:
-    t = cells10[:, :4]
-    f = np.vstack([t[:, [0, 1, 2]], t[:, [0, 3, 1]], t[:, [1, 3, 2]], t[:, [2, 3, 0]]])
-    _, inv, cnt = np.unique(np.sort(f, axis=1), axis=0, return_inverse=True, return_counts=True)
-    return f[cnt[inv.ravel()] == 1]
-
-
 def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int = 10) -> Path:
     """Grid of deformed outer surfaces (front half, z >= 0), coloured by |u| (Fig. 4.4): the
     ``max_modes`` modes after the first ``skip`` (the rigid ones)."""
@@ -360,9 +353,11 @@ def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int
     import meshio
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    from synchrofem.mesh.render import equal_axes, outer_faces
+
     m = meshio.read(vtu)
     cells = np.vstack([c.data for c in m.cells if c.type == "tetra10"])
-    faces = _outer_faces(cells)
+    faces = outer_faces(cells)
     P = m.points
     keep = P[faces][:, :, 2].mean(1) >= -1e-9
     faces = faces[keep]
@@ -381,11 +376,7 @@ def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int
         c = mag[faces].mean(1) / max(mag.max(), 1e-300)
         ax = fig.add_subplot(rows, cols, i + 1, projection="3d")
         ax.add_collection3d(Poly3DCollection(tri, facecolors=cmap(c), edgecolors="none"))
-        lo, hi = X.min(0), X.max(0)
-        cen, rad = (lo + hi) / 2, (hi - lo).max() / 2
-        ax.set_xlim(cen[0] - rad, cen[0] + rad)
-        ax.set_ylim(cen[1] - rad, cen[1] + rad)
-        ax.set_zlim(cen[2] - rad, cen[2] + rad)
+        equal_axes(ax, X)
         ax.view_init(elev=20, azim=-55)
         ax.set_box_aspect((1, 1, 1), zoom=1.4)
         ax.set_axis_off()
