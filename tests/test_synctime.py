@@ -13,6 +13,9 @@ from synchrofem.errors import InputError, PhysicsWarning
 
 def ode_sync_time(I, W, Mm, T, M0, Td):
     """Integrate I dW/dt = -(M(t) - Td) with an event at W = 0 (piecewise: the kink at T)."""
+    if T < 1e-15:  # a ramp this short changes t_s by < 1e-14 relative; scipy cannot step it
+        T = 0.0
+
     def rhs(t, y):
         M = M0 + (Mm - M0) * (min(t, T) / T) if T > 0 else Mm
         return [-(M - Td) / I, M * y[0]]
