@@ -22,3 +22,9 @@ def rows(name: str) -> list[dict[str, str]]:
     """The rows of a reference CSV as dicts of strings."""
     with path(name).open(newline="") as f:
         return list(csv.DictReader(f))
+
+
+def reported_sync_times() -> list[tuple[str, str, float]]:
+    """(synchronizer, source, t_s in s) of every synchronization time the thesis reports."""
+    return [(r["synchronizer"], r["source"], float(r["value_s"]))
+            for r in rows("reported_sync_times.csv")]

@@ -36,22 +36,17 @@ def conditions_rows(names: list[str]) -> list[list]:
 
 def comparison_rows(names: list[str]) -> list[list]:
     ts = {n: evaluate(n).sync_time_s for n in names}
-    rows = []
-    for rep in reference.rows("reported_sync_times.csv"):
-        n = rep["synchronizer"]
-        if n not in ts:
-            continue
-        v = float(rep["value_s"])
-        rows.append([n, rep["source"], v, ts[n], ts[n] / v - 1.0])
-    return rows
+    return [[n, source, v, ts[n], ts[n] / v - 1.0]
+            for n, source, v in reference.reported_sync_times() if n in ts]
 
 
 def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     names = config.get("synchronizers", ["SC-74", "DC-170", "TC-100"])
+    conditions = conditions_rows(names)
     atomic_write_text(outdir / "conditions.csv", csv_text(
         ["synchronizer", "sync_time_s", "limit_time_s", "regime", "friction_energy_J",
          "contact_pressure_MPa", "max_cone_torque_Nm", "lower_bound_sync_time_s"],
-        conditions_rows(names)))
+        conditions))
     comp = comparison_rows(names)
     atomic_write_text(outdir / "comparison.csv", csv_text(
         ["synchronizer", "thesis_source", "thesis_s", "synchrofem_analytic_s", "relative_error"],
@@ -79,7 +74,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         ["synchronizer", "ramp_time_s", "sync_time_s", "limit_time_s"], sweep))
 
     summary = {
-        "sync_time_s": {row[0]: row[1] for row in conditions_rows(names)},
+        "sync_time_s": {row[0]: row[1] for row in conditions},
         "cone_half_angle_deg": f0.half_angle_deg,
         "table_4_2_median_abs_error": f0.median_abs_error,
         "table_4_2_worst_abs_error": f0.worst_abs_error,

@@ -42,14 +42,12 @@ def _run_one(name: str, variant: str, rundir: Path) -> dict:
 def comparison_rows(results: dict[tuple[str, str], dict]) -> list[list]:
     analytic = {n: evaluate(n).sync_time_s for n, _ in results}
     rows = []
-    for rep in reference.rows("reported_sync_times.csv"):
-        n = rep["synchronizer"]
+    for n, source, v in reference.reported_sync_times():
         for (name, variant), s in results.items():
             if name != n:
                 continue
-            v = float(rep["value_s"])
             ts = s["sync_time_s"]
-            rows.append([n, rep["source"], v, variant, ts, ts / v - 1.0, analytic[n],
+            rows.append([n, source, v, variant, ts, ts / v - 1.0, analytic[n],
                          analytic[n] / v - 1.0])
     return rows
 
@@ -99,10 +97,9 @@ def figures(outdir: Path) -> list[Path]:
     names = sorted({k.split()[0] for k in summary["sync_time_s"]},
                    key=["SC-74", "DC-170", "TC-100"].index)
     thesis = {}
-    for rep in reference.rows("reported_sync_times.csv"):
-        if rep["source"] in ("analytical phase model", "experiment"):
-            thesis.setdefault(rep["synchronizer"], {})[f"thesis {rep['source']}"] = float(
-                rep["value_s"])
+    for n, source, v in reference.reported_sync_times():
+        if source in ("analytical phase model", "experiment"):
+            thesis.setdefault(n, {})[f"thesis {source}"] = v
     made = []
     fig, axes = plt.subplots(1, len(names), figsize=(5 * len(names), 4), squeeze=False)
     for ax, n in zip(axes[0], names):
