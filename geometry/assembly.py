@@ -4,10 +4,9 @@ an input error naming both parts)."""
 
 from __future__ import annotations
 
-
 from dataclasses import dataclass
 
-from geometry import clutch_body, detent, hub, occ as g, ring, shaft, sleeve
+from geometry import clutch_body, detent, hub, occ, ring, shaft, sleeve
 from geometry.clutch_body import ClutchBodyParams
 from geometry.detent import DetentParams
 from geometry.hub import HubParams
@@ -36,12 +35,12 @@ def overlap_area(p1, p2) -> float:
     surfs = []
     for p in (p1, p2):
         prof = builder(p).profile(p, "axisym")
-        pts = [g.occ.addPoint(x, r, 0) for x, r in prof.points]
-        lines = [g.occ.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
-        surfs.append(g.occ.addPlaneSurface([g.occ.addCurveLoop(lines)]))
-    out, _ = g.occ.intersect([(2, surfs[0])], [(2, surfs[1])], removeObject=True, removeTool=True)
-    area = sum(g.occ.getMass(2, t) for d, t in out if d == 2)
-    g.occ.remove(out, recursive=True)
+        pts = [occ.occ.addPoint(x, r, 0) for x, r in prof.points]
+        lines = [occ.occ.addLine(pts[i], pts[(i + 1) % len(pts)]) for i in range(len(pts))]
+        surfs.append(occ.occ.addPlaneSurface([occ.occ.addCurveLoop(lines)]))
+    out, _ = occ.occ.intersect([(2, surfs[0])], [(2, surfs[1])], removeObject=True, removeTool=True)
+    area = sum(occ.occ.getMass(2, t) for d, t in out if d == 2)
+    occ.occ.remove(out, recursive=True)
     return area
 
 
@@ -55,12 +54,12 @@ def check_clearances(params: AssemblyParams, tol_m2: float = 1e-10):
             a = overlap_area(rev[i], rev[j])
             if a > tol_m2:
                 bad.append((rev[i].key, rev[j].key, a))
-    g.occ.synchronize()
+    occ.occ.synchronize()
     return bad
 
 
-def build(params: AssemblyParams, detail: str) -> g.Built:
-    out = g.Built()
+def build(params: AssemblyParams, detail: str) -> occ.Built:
+    out = occ.Built()
     for p in params.parts:
         out.merge(builder(p).build(p, detail))
     return out

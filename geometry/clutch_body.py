@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from geometry import occ as g
+from geometry import occ
 from geometry.profile import Profile, polygon
 
 
@@ -61,25 +61,25 @@ def profile(p: ClutchBodyParams, detail: str) -> Profile:
                    ((p.x_back_m, top), "back"), ((p.x_back_m, p.bore_r_m), "bore"))
 
 
-def build(p: ClutchBodyParams, detail: str) -> g.Built:
+def build(p: ClutchBodyParams, detail: str) -> occ.Built:
     prof = profile(p, detail)
-    vol = g.revolve(prof)
+    vol = occ.revolve(prof)
     rules = []
     if detail == "full":
         pitch = 2 * math.pi / p.n_teeth
-        teeth = g.teeth(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m,
+        teeth = occ.teeth(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m,
                         p.tooth_thickness_m, [(k + 0.5) * pitch for k in range(p.n_teeth)],
                         p.chamfer_angle_rad, None)
-        vol = g.fuse(vol, teeth)
-        rules += g.tooth_rules(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m, "dog",
+        vol = occ.fuse(vol, teeth)
+        rules += occ.tooth_rules(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m, "dog",
                                "dog_chamfers")
-        rules += [("dog_tips", g.cylinder_at_r(p.dog_tip_r_m)), ("back", g.plane_at_x(p.x_back_m))]
+        rules += [("dog_tips", occ.cylinder_at_r(p.dog_tip_r_m)), ("back", occ.plane_at_x(p.x_back_m))]
         # underside of the cantilevered teeth ahead of the web (axisym: the band's bore)
         rules.append(("dog_bore", lambda f: f.kind == "Cylinder"
-                      and bool(np.all(np.abs(f.r - p.dog_root_r_m) < g.TOL))
-                      and f.x.max() <= p.x_web_m + g.TOL))
-    g.occ.synchronize()
-    rules += g.profile_rules(prof)
-    surfaces = g.name_surfaces([vol], p.key, rules)
+                      and bool(np.all(np.abs(f.r - p.dog_root_r_m) < occ.TOL))
+                      and f.x.max() <= p.x_web_m + occ.TOL))
+    occ.occ.synchronize()
+    rules += occ.profile_rules(prof)
+    surfaces = occ.name_surfaces([vol], p.key, rules)
     refine = [t for n, ts in surfaces.items() if "cone" in n or "dog" in n for t in ts]
-    return g.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)
+    return occ.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)

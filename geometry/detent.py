@@ -13,9 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
-
-from geometry import occ as g
+from geometry import occ
 
 
 @dataclass(frozen=True)
@@ -33,16 +31,16 @@ class DetentParams:
     x_m: float = 0.0
 
 
-def build(p: DetentParams, detail: str) -> g.Built:
+def build(p: DetentParams, detail: str) -> occ.Built:
     r0 = p.strut_r_m - p.height_m / 2
     top = p.strut_r_m + p.height_m / 2
-    box = g.occ.addBox(p.x_m - p.length_m / 2, r0, -p.width_m / 2, p.length_m, p.height_m, p.width_m)
-    hole = g.occ.addCylinder(p.x_m, p.seat_bottom_r_m, 0, 0, top - p.seat_bottom_r_m + 1e-3, 0,
+    box = occ.occ.addBox(p.x_m - p.length_m / 2, r0, -p.width_m / 2, p.length_m, p.height_m, p.width_m)
+    hole = occ.occ.addCylinder(p.x_m, p.seat_bottom_r_m, 0, 0, top - p.seat_bottom_r_m + 1e-3, 0,
                              p.seat_radius_m)
-    strut = g.cut(box, [hole])
-    ball = g.occ.addSphere(p.x_m, p.ball_r_m, 0.0, p.ball_radius_m)
-    g.occ.rotate([(3, strut), (3, ball)], 0, 0, 0, 1, 0, 0, p.angle_rad)
-    g.occ.synchronize()
+    strut = occ.cut(box, [hole])
+    ball = occ.occ.addSphere(p.x_m, p.ball_r_m, 0.0, p.ball_radius_m)
+    occ.occ.rotate([(3, strut), (3, ball)], 0, 0, 0, 1, 0, 0, p.angle_rad)
+    occ.occ.synchronize()
     bkey = f"{p.key}_ball"
 
     c, s_ = math.cos(p.angle_rad), math.sin(p.angle_rad)
@@ -60,10 +58,10 @@ def build(p: DetentParams, detail: str) -> g.Built:
         ("top", lambda f: f.kind == "Plane" and abs(local(f)[1]) > 0.99 and f.r.min() > p.strut_r_m),
         ("bottom", lambda f: f.kind == "Plane" and abs(local(f)[1]) > 0.99),
     ]
-    surfaces = g.name_surfaces([strut], p.key, rules)
-    surfaces.update(g.name_surfaces([ball], bkey, [("sphere", lambda f: True)]))
+    surfaces = occ.name_surfaces([strut], p.key, rules)
+    surfaces.update(occ.name_surfaces([ball], bkey, [("sphere", lambda f: True)]))
     refine = [t for n, ts in surfaces.items() if "seat" in n or "sphere" in n for t in ts]
-    return g.Built(volumes={f"part:{p.key}": [strut], f"part:{bkey}": [ball]},
+    return occ.Built(volumes={f"part:{p.key}": [strut], f"part:{bkey}": [ball]},
                    surfaces=surfaces, refine=refine)
 
 

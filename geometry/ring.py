@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from geometry import occ as g
+from geometry import occ
 from geometry.profile import Profile, polygon
 
 
@@ -79,32 +79,32 @@ def profile(p: RingParams, detail: str) -> Profile:
                    ((xn, p.nose_r_m), "nose_bore"))
 
 
-def build(p: RingParams, detail: str) -> g.Built:
+def build(p: RingParams, detail: str) -> occ.Built:
     prof = profile(p, detail)
-    vol = g.revolve(prof)
+    vol = occ.revolve(prof)
     rules = []
     if detail == "full" and p.blocker is not None:
         b = p.blocker
         pitch = 2 * math.pi / b.n_teeth
         xf = p.x_front_m
-        tools = g.teeth(xf, xf + b.length_m, p.body_r_m, b.tip_r_m, b.tooth_thickness_m,
+        tools = occ.teeth(xf, xf + b.length_m, p.body_r_m, b.tip_r_m, b.tooth_thickness_m,
                         [(k + 0.5) * pitch for k in range(b.n_teeth)], b.chamfer_angle_rad, None)
         if p.lugs is not None:  # sectors ahead of the front face, inner face = nose bore
             L = p.lugs
-            tools += [g.sector(xf - L.length_m, xf, L.r_lo_m, L.r_hi_m, L.width_m, th)
+            tools += [occ.sector(xf - L.length_m, xf, L.r_lo_m, L.r_hi_m, L.width_m, th)
                       for th in L.angles_rad]
-        vol = g.fuse(vol, tools)
-        rules += g.tooth_rules(xf, xf + b.length_m, p.body_r_m, b.tip_r_m, "blocker",
+        vol = occ.fuse(vol, tools)
+        rules += occ.tooth_rules(xf, xf + b.length_m, p.body_r_m, b.tip_r_m, "blocker",
                                "blocker_chamfers")
-        rules += [("blocker_tips", g.cylinder_at_r(b.tip_r_m)),
-                  ("blocker_back", g.plane_at_x(xf + b.length_m)),
-                  ("outer", g.cylinder_at_r(p.body_r_m))]
+        rules += [("blocker_tips", occ.cylinder_at_r(b.tip_r_m)),
+                  ("blocker_back", occ.plane_at_x(xf + b.length_m)),
+                  ("outer", occ.cylinder_at_r(p.body_r_m))]
         if p.lugs is not None:
             L = p.lugs
-            rules.append(("lugs", lambda f: bool((f.x <= xf + g.TOL).all()
-                                                 and (f.x.min() < xf - g.TOL))))
-    g.occ.synchronize()
-    rules += g.profile_rules(prof)
-    surfaces = g.name_surfaces([vol], p.key, rules)
+            rules.append(("lugs", lambda f: bool((f.x <= xf + occ.TOL).all()
+                                                 and (f.x.min() < xf - occ.TOL))))
+    occ.occ.synchronize()
+    rules += occ.profile_rules(prof)
+    surfaces = occ.name_surfaces([vol], p.key, rules)
     refine = [t for n, ts in surfaces.items() if "cone" in n or "blocker" in n for t in ts]
-    return g.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)
+    return occ.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from geometry import occ as g
+from geometry import occ
 from geometry.profile import polygon
 
 
@@ -28,18 +28,18 @@ def profile(p: ShaftParams, detail: str = "axisym"):
                    ((b, p.outer_r_m), "outer"), ((a, p.outer_r_m), "end_a"))
 
 
-def build(p: ShaftParams, detail: str) -> g.Built:
-    out = g.Built()
+def build(p: ShaftParams, detail: str) -> occ.Built:
+    out = occ.Built()
     if p.model == "solid":
-        vol = g.revolve(profile(p))
-        g.occ.synchronize()
+        vol = occ.revolve(profile(p))
+        occ.occ.synchronize()
         out.volumes[f"part:{p.key}"] = [vol]
-        out.surfaces.update(g.name_surfaces([vol], p.key, g.profile_rules(profile(p))))
+        out.surfaces.update(occ.name_surfaces([vol], p.key, occ.profile_rules(profile(p))))
     else:
-        a = g.occ.addPoint(p.x0_m, 0, 0)
-        b = g.occ.addPoint(p.x1_m, 0, 0)
-        line = g.occ.addLine(a, b)
-        g.occ.synchronize()
+        a = occ.occ.addPoint(p.x0_m, 0, 0)
+        b = occ.occ.addPoint(p.x1_m, 0, 0)
+        line = occ.occ.addLine(a, b)
+        occ.occ.synchronize()
         out.lines[f"beam:{p.key}"] = [line]
     if p.lumped_point:
         out.points[p.lumped_point] = (p.x1_m, 0.0, 0.0)

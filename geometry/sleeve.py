@@ -9,8 +9,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from geometry import occ as g
-from geometry.profile import Profile, polygon
+import numpy as np
+
+from geometry import occ
+from geometry.profile import Profile, point_on_segment, polygon
 
 
 @dataclass(frozen=True)
@@ -48,34 +50,32 @@ def profile(p: SleeveParams, detail: str) -> Profile:
     return polygon(*segs)
 
 
-def build(p: SleeveParams, detail: str) -> g.Built:
+def build(p: SleeveParams, detail: str) -> occ.Built:
     prof = profile(p, detail)
-    vol = g.revolve(prof)
+    vol = occ.revolve(prof)
     a, b = p.x_m - p.width_m / 2, p.x_m + p.width_m / 2
     rules = []
     if detail == "full":
         pitch = 2 * math.pi / p.n_teeth
-        teeth = g.teeth(a, b, p.root_r_m, p.tip_r_m, p.tooth_thickness_m,
+        teeth = occ.teeth(a, b, p.root_r_m, p.tip_r_m, p.tooth_thickness_m,
                         [k * pitch for k in range(p.n_teeth)], p.chamfer_angle_rad,
                         p.chamfer_angle_rad)
-        vol = g.fuse(vol, teeth)
+        vol = occ.fuse(vol, teeth)
         # detent groove: a revolved V cut across the teeth
         h = (p.groove_vertex_r_m - p.tip_r_m + 1e-3) * math.tan(p.groove_half_angle_rad)
         v = polygon(((p.x_m, p.groove_vertex_r_m), None), ((p.x_m - h, p.tip_r_m - 1e-3), None),
                     ((p.x_m + h, p.tip_r_m - 1e-3), None))
-        vol = g.cut(vol, [g.revolve(v)])
+        vol = occ.cut(vol, [occ.revolve(v)])
         ga = (p.x_m - h, p.tip_r_m - 1e-3)
         gv = (p.x_m, p.groove_vertex_r_m)
         gb = (p.x_m + h, p.tip_r_m - 1e-3)
-        from geometry.profile import point_on_segment
-        import numpy as np
         rules.append(("detent_groove", lambda f: bool(np.all(
-            point_on_segment(f.x, f.r, ga, gv, g.TOL) | point_on_segment(f.x, f.r, gv, gb, g.TOL)))))
-        rules += g.tooth_rules(a, b, p.tip_r_m, p.root_r_m, "spline", "dog_chamfers")
-        rules.append(("spline_tips", g.cylinder_at_r(p.tip_r_m)))
-    g.occ.synchronize()
-    rules += g.profile_rules(prof)
-    surfaces = g.name_surfaces([vol], p.key, rules)
+            point_on_segment(f.x, f.r, ga, gv, occ.TOL) | point_on_segment(f.x, f.r, gv, gb, occ.TOL)))))
+        rules += occ.tooth_rules(a, b, p.tip_r_m, p.root_r_m, "spline", "dog_chamfers")
+        rules.append(("spline_tips", occ.cylinder_at_r(p.tip_r_m)))
+    occ.occ.synchronize()
+    rules += occ.profile_rules(prof)
+    surfaces = occ.name_surfaces([vol], p.key, rules)
     refine = [t for n, ts in surfaces.items()
               if any(s in n for s in ("spline", "dog", "detent")) for t in ts]
-    return g.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)
+    return occ.Built(volumes={f"part:{p.key}": [vol]}, surfaces=surfaces, refine=refine)

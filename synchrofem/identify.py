@@ -36,7 +36,7 @@ def table_4_2() -> dict[str, np.ndarray]:
         "force_N": col("Fapp_N"),
         "ramp_s": col("Tapp_s"),
         "delta_omega_rad_s": col("dOmega_rpm") * RPM_TO_RAD_S,
-        "inertia_kgm2": col("inertia_kg_m2"),
+        "inertia_kgm2": col("inertia_kgm2"),
         "drag_Nm": col("Td_Nm"),
         "sync_time_s": col("Ts_s"),
         "contact_pressure_MPa": col("Cp_MPa"),

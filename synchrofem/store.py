@@ -8,7 +8,9 @@ resumed sweep skips what is already there.
 
 from __future__ import annotations
 
+import csv
 import hashlib
+import io
 import json
 import os
 import tempfile
@@ -81,8 +83,6 @@ def atomic_write_json(path: str | os.PathLike, obj: Any) -> Path:
 
 def atomic_savefig(fig, path: str | os.PathLike, **kw) -> Path:
     """Save a matplotlib figure atomically (format from the suffix)."""
-    import io
-
     path = Path(path)
     buf = io.BytesIO()
     fig.savefig(buf, format=path.suffix.lstrip(".") or "png", **kw)
@@ -91,7 +91,6 @@ def atomic_savefig(fig, path: str | os.PathLike, **kw) -> Path:
 
 class ResultStore:
     """A folder of ``<key>.json`` files, one per finished item, written atomically."""
-
     def __init__(self, root: str | os.PathLike):
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
@@ -117,9 +116,6 @@ class ResultStore:
 
 def csv_text(header: list[str], rows) -> str:
     """CSV text with floats at 6 significant digits."""
-    import csv
-    import io
-
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
@@ -134,7 +130,5 @@ def atomic_write_csv(path: str | os.PathLike, header: list[str], rows) -> Path:
 
 def read_csv(path: str | os.PathLike) -> list[dict]:
     """Rows of a CSV file as dicts of strings."""
-    import csv
-
     with Path(path).open(newline="") as f:
         return list(csv.DictReader(f))

@@ -39,7 +39,7 @@ import numpy as np
 
 from synchrofem import catalog
 from synchrofem.design import check_self_locking, cone_torque
-from synchrofem.errors import (require_nonnegative, require_positive, require_range, warn)
+from synchrofem.errors import require_nonnegative, require_positive, require_range, warn
 from synchrofem.units import RPM_TO_RAD_S
 
 _G = 0.5 / np.sqrt(3.0)  # 2-point Gauss-Legendre nodes on [0, 1]: 0.5 -+ _G
@@ -49,23 +49,23 @@ def _arrays(*xs):
     return np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in xs))
 
 
-def limit_time(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, initial_torque_Nm=0.0,
+def limit_time(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, initial_torque_Nm=0.0,
                drag_torque_Nm=0.0):
     """Ramp time for which synchronization ends exactly at the end of the ramp (eq. 3.20)."""
-    L = np.asarray(inertia_kg_m2, dtype=float) * delta_omega_rad_s
+    L = np.asarray(inertia_kgm2, dtype=float) * delta_omega_rad_s
     denom = np.asarray(initial_torque_Nm, dtype=float) + max_torque_Nm - 2.0 * np.asarray(
         drag_torque_Nm, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         return np.where(denom > 0, 2.0 * L / np.where(denom > 0, denom, 1.0), np.inf)
 
 
-def sync_time(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+def sync_time(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
               initial_torque_Nm=0.0, drag_torque_Nm=0.0):
     """Synchronization time (s) of the ramped-torque model; ``inf`` where it never synchronizes.
 
     Pure, vectorized: every argument broadcasts.
     """
-    I, W, Mm, T, M0, Td = _arrays(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+    I, W, Mm, T, M0, Td = _arrays(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
                                   initial_torque_Nm, drag_torque_Nm)
     L = I * W
     b = M0 - Td
@@ -100,10 +100,10 @@ def _torque(t, M0, Mm, T):
     return M0 + (Mm - M0) * frac
 
 
-def friction_energy(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+def friction_energy(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
                     initial_torque_Nm=0.0, drag_torque_Nm=0.0, sync_time_s=None):
     """Energy dissipated by cone friction until synchronization, int M(t) Omega(t) dt (J)."""
-    I, W, Mm, T, M0, Td = _arrays(inertia_kg_m2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
+    I, W, Mm, T, M0, Td = _arrays(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
                                   initial_torque_Nm, drag_torque_Nm)
     ts = sync_time(I, W, Mm, T, M0, Td) if sync_time_s is None else np.asarray(sync_time_s)
     ts = np.broadcast_to(ts, I.shape)
@@ -145,7 +145,7 @@ def evaluate(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
     mu = tc.friction_coefficient if mu is None else mu
     force_N = tc.applied_force_N if force_N is None else force_N
     ramp_s = tc.ramp_time_s if ramp_s is None else ramp_s
-    inertia_kgm2 = tc.applied_inertia_kg_m2 if inertia_kgm2 is None else inertia_kgm2
+    inertia_kgm2 = tc.applied_inertia_kgm2 if inertia_kgm2 is None else inertia_kgm2
     delta_omega_rpm = tc.delta_omega_rpm if delta_omega_rpm is None else delta_omega_rpm
     drag_Nm = syn.a("drag_torque") if drag_Nm is None else drag_Nm
     half_angle_rad = syn.a("cone_half_angle") if half_angle_rad is None else half_angle_rad

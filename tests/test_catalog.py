@@ -15,7 +15,7 @@ def test_catalog_matches_reference_tables(name):
     t31 = {r["quantity"]: r[name] for r in reference.rows("table_3_1_test_conditions.csv")}
     assert [d * 1e3 for d in s.test.cone_mean_diameters_m] == pytest.approx(
         [float(x) for x in t31["cone_mean_diameters"].split(";")])
-    assert s.test.applied_inertia_kg_m2 == float(t31["applied_inertia"])
+    assert s.test.applied_inertia_kgm2 == float(t31["applied_inertia"])
     assert s.test.applied_force_N == float(t31["applied_force"])
     assert s.test.ramp_time_s == float(t31["ramp_time"])
     assert s.test.delta_omega_rpm == float(t31["delta_omega"])
@@ -24,7 +24,7 @@ def test_catalog_matches_reference_tables(name):
     for r in rows:
         p = next(p for p in s.parts if p.thesis_part == r["part"])
         assert p.mass_kg == float(r["mass_kg"])
-        assert p.inertia_kg_m2[0] == pytest.approx(float(r["Ixx_1e-3_kg_m2"]) * 1e-3)
+        assert p.inertia_kgm2[0] == pytest.approx(float(r["Ixx_1e-3_kgm2"]) * 1e-3)
     joints = [r for r in reference.rows("table_3_4_joints.csv") if r["synchronizer"] == name]
     assert [(j.part_i, j.part_j) for j in s.joints] == [(r["part_i"], r["part_j"]) for r in joints]
     assert s.joints[-1].position_m[0] == pytest.approx(float(joints[-1]["x_mm"]) * 1e-3)
@@ -91,8 +91,9 @@ def test_every_assumption_has_unit_and_source():
 
 
 def test_catalog_cone_angle_is_the_identified_one():
-    from synchrofem.identify import identify_cone_angle
     import math
+
+    from synchrofem.identify import identify_cone_angle
 
     fit = identify_cone_angle()
     # stored to 0.01 deg, far below the 0.12 deg standard error of the identification

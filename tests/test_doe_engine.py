@@ -9,14 +9,19 @@ from synchrofem import reference
 from synchrofem.doe.analysis import analyze
 from synchrofem.doe.boxcox import Transform, boxcox_search, recommend
 from synchrofem.doe.coding import Factor, code, decode
-from synchrofem.doe.designs import (ccd_alpha, ccd_design, fractional_factorial, full_factorial,
-                                    thesis_design)
+from synchrofem.doe.designs import (
+    ccd_alpha,
+    ccd_design,
+    fractional_factorial,
+    full_factorial,
+    thesis_design,
+)
 from synchrofem.doe.desirability import Goal, desirability, optimize_desirability, overall
 from synchrofem.doe.table import read_table
 from synchrofem.doe.terms import hierarchical_closure, is_hierarchical, polynomial_terms
 from synchrofem.errors import InputError
 
-FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kg_m2", "Td_Nm"]
+FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2", "Td_Nm"]
 
 
 def test_thesis_design_reproduces_table_4_2_factor_settings():

@@ -20,7 +20,7 @@ from synchrofem import reference
 from synchrofem.doe.analysis import analyze
 from synchrofem.doe.table import read_table
 
-FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kg_m2", "Td_Nm"]
+FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2", "Td_Nm"]
 STAT_KEYS = ["R2", "adj_R2", "pred_R2", "adeq_precision", "std_dev", "mean", "cv_percent",
              "press"]
 
@@ -90,7 +90,7 @@ def test_table_4_3_anova_and_coefficients(table):
     # (source, SS, DoF, F, p) as printed in Table 4.3
     expect = [("Model", "3.3", 21, "80.73"), ("A-mu", "0.9", 1, "463.78"),
               ("B-Fapp_N", "1.17", 1, "598.97"), ("C-Tapp_s", "0.03", 1, "15.45"),
-              ("D-dOmega_rpm", "0.55", 1, "282.78"), ("E-inertia_kg_m2", "0.49", 1, "250.64"),
+              ("D-dOmega_rpm", "0.55", 1, "282.78"), ("E-inertia_kgm2", "0.49", 1, "250.64"),
               ("F-Td_Nm", "4.79E-03", 1, "2.46")]
     for src, ss, df, F in expect:
         r = rows[src]
@@ -119,14 +119,14 @@ def test_table_4_3_anova_and_coefficients(table):
 def test_table_4_3_equation_in_actual_units(table):
     eq = fit(table, "Ts_s", -0.5, "2fi").equation_actual()
     printed_eq = {"Intercept": "0.6", "mu": "11.4", "Tapp_s": "-0.9",
-                  "dOmega_rpm": "-2.53E-04", "inertia_kg_m2": "-1.1", "Td_Nm": "-2.7E-03",
+                  "dOmega_rpm": "-2.53E-04", "inertia_kgm2": "-1.1", "Td_Nm": "-2.7E-03",
                   "mu * Fapp_N": "3.6E-03", "mu * Tapp_s": "-5.3", "mu * dOmega_rpm": "-4.17E-03",
-                  "mu * inertia_kg_m2": "-20.3", "mu * Td_Nm": "-0.06",
+                  "mu * inertia_kgm2": "-20.3", "mu * Td_Nm": "-0.06",
                   "Fapp_N * Tapp_s": "-3.4E-04", "Fapp_N * dOmega_rpm": "-2.8E-07",
-                  "Fapp_N * inertia_kg_m2": "-1.4E-03", "Fapp_N * Td_Nm": "-2.3E-06",
-                  "Tapp_s * dOmega_rpm": "5.6E-04", "Tapp_s * inertia_kg_m2": "2.5",
-                  "Tapp_s * Td_Nm": "0.01", "dOmega_rpm * inertia_kg_m2": "1.4E-03",
-                  "dOmega_rpm * Td_Nm": "3.1E-06", "inertia_kg_m2 * Td_Nm": "0.01"}
+                  "Fapp_N * inertia_kgm2": "-1.4E-03", "Fapp_N * Td_Nm": "-2.3E-06",
+                  "Tapp_s * dOmega_rpm": "5.6E-04", "Tapp_s * inertia_kgm2": "2.5",
+                  "Tapp_s * Td_Nm": "0.01", "dOmega_rpm * inertia_kgm2": "1.4E-03",
+                  "dOmega_rpm * Td_Nm": "3.1E-06", "inertia_kgm2 * Td_Nm": "0.01"}
     bad = {k: (eq[k], v) for k, v in printed_eq.items() if not truncates_or_rounds_to(eq[k], v)}
     assert not bad, bad
     # Documented disagreement: the thesis prints 7.89E-04 for Fapp; the fit gives 7.865E-04
@@ -147,7 +147,7 @@ def test_table_4_5_fit_statistics_and_anova(table, printed):
     rows = {r.source: r for r in a.fit.anova}
     for src, ss, F in [("Model", "420.16", "432.57"), ("A-mu", "0.86", "5.33"),
                        ("B-Fapp_N", "0.70", "4.34"), ("C-Tapp_s", "0.86", "5.33"),
-                       ("D-dOmega_rpm", "156.94", "969.47"), ("E-inertia_kg_m2", "34.01", "210.07"),
+                       ("D-dOmega_rpm", "156.94", "969.47"), ("E-inertia_kgm2", "34.01", "210.07"),
                        ("F-Td_Nm", "226.79", "1400.89"), ("Residual", "7.28", None),
                        ("Cor Total", "427.45", None)]:
         assert agrees(rows[src].ss, ss), src
@@ -155,7 +155,7 @@ def test_table_4_5_fit_statistics_and_anova(table, printed):
             assert agrees(rows[src].f, F), src
     coef = {c.term: c for c in a.coefficients}
     for term, est in [("A-mu", "0.15"), ("B-Fapp_N", "0.14"), ("D-dOmega_rpm", "2.06"),
-                      ("E-inertia_kg_m2", "0.96"), ("F-Td_Nm", "2.53")]:
+                      ("E-inertia_kgm2", "0.96"), ("F-Td_Nm", "2.53")]:
         assert rounds_to(coef[term].estimate, est), term
     assert rounds_to(coef["A-mu"].ci_low, "0.019")
     # printed 0.004624 = 0.1380 - 0.1334: the cancellation turns the ~1e-4 relative data-rounding
@@ -163,7 +163,7 @@ def test_table_4_5_fit_statistics_and_anova(table, printed):
     assert rounds_to(coef["B-Fapp_N"].ci_low, "0.0046")
     eq = a.equation_actual()
     for k, v in {"Intercept": "-6.9", "mu": "6.1", "Fapp_N": "3.4E-04", "Tapp_s": "3.05",
-                 "dOmega_rpm": "8.2E-03", "inertia_kg_m2": "19.2", "Td_Nm": "0.5"}.items():
+                 "dOmega_rpm": "8.2E-03", "inertia_kgm2": "19.2", "Td_Nm": "0.5"}.items():
         assert truncates_or_rounds_to(eq[k], v), (k, eq[k], v)
 
 
@@ -212,12 +212,12 @@ def test_table_4_4_with_row_27_identified_from_adeq_precision(table, printed):
     # digits, and Cp^1.47 sums of squares of ~3e4 move by O(0.1) under that rounding.
     for src, ss, F in [("Model", 32334.82, 31352.90), ("A-mu", 117.60, 3078.71),
                        ("B-Fapp_N", 149.31, 3908.96), ("D-dOmega_rpm", 75.12, 1966.68),
-                       ("E-inertia_kg_m2", 67.28, 1761.45), ("F-Td_Nm", 30423.57, 796500.0)]:
+                       ("E-inertia_kgm2", 67.28, 1761.45), ("F-Td_Nm", 30423.57, 796500.0)]:
         assert rows[src].ss == pytest.approx(ss, rel=2e-4), src
         assert rows[src].f == pytest.approx(F, rel=2e-4), src
     coef = {c.term: c for c in a.coefficients}
     for term, est in [("A-mu", "1.79"), ("B-Fapp_N", "2.01"), ("C-Tapp_s", "-0.33"),
-                      ("D-dOmega_rpm", "-1.43"), ("E-inertia_kg_m2", "-1.35"), ("F-Td_Nm", "29.66")]:
+                      ("D-dOmega_rpm", "-1.43"), ("E-inertia_kgm2", "-1.35"), ("F-Td_Nm", "29.66")]:
         assert rounds_to(coef[term].estimate, est), term
     assert rounds_to(coef["F-Td_Nm"].vif, "1.03") and rounds_to(coef["A-mu"].vif, "1")
     # Box-Cox on the corrected data: optimum 1.46-1.47, no standard lambda in the interval

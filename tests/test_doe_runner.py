@@ -114,7 +114,7 @@ def test_analytic_model_on_dask_local_cluster(tmp_path):
         assert r.error is None and r.outputs == pytest.approx(d)
     # physics of the mapping: more force -> shorter synchronization, same energy scale
     base = {"mu": 0.075, "Fapp_N": 700.0, "Tapp_s": 0.15, "dOmega_rpm": 950.0,
-            "inertia_kg_m2": 0.2, "Td_Nm": 0.0}
+            "inertia_kgm2": 0.2, "Td_Nm": 0.0}
     hi = sim({**base, "Fapp_N": 1500.0})
     lo = sim(base)
     assert hi["Ts_s"] < lo["Ts_s"]
@@ -131,7 +131,7 @@ def test_cli_design_run_analyze(tmp_path, capsys):
                  "--workers", "2", "--quiet", "--out", str(runs)]) == 0
     capsys.readouterr()
     assert main(["doe", "analyze", str(runs), "--factors",
-                 "mu,Fapp_N,Tapp_s,dOmega_rpm,inertia_kg_m2,Td_Nm", "--response", "Ts_s",
+                 "mu,Fapp_N,Tapp_s,dOmega_rpm,inertia_kgm2,Td_Nm", "--response", "Ts_s",
                  "--transform", "boxcox", "--model", "quadratic", "--center-replicates", "8",
                  "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -151,7 +151,7 @@ def test_cli_report_on_thesis_table(tmp_path):
 
     rep = tmp_path / "rep"
     assert main(["doe", "analyze", str(reference.path("table_4_2_doe_sc74.csv")), "--factors",
-                 "mu,Fapp_N,Tapp_s,dOmega_rpm,inertia_kg_m2,Td_Nm", "--response", "ALLFD",
+                 "mu,Fapp_N,Tapp_s,dOmega_rpm,inertia_kgm2,Td_Nm", "--response", "ALLFD",
                  "--transform", "0.76", "--model", "linear", "--center-replicates", "8",
                  "--report", str(rep)]) == 0
     for name in ("ALLFD_report.md", "ALLFD_anova.csv", "ALLFD_coefficients.csv",

@@ -19,7 +19,7 @@ from synchrofem.doe.report import write_report
 from synchrofem.doe.table import read_table, write_table
 from synchrofem.store import ResultStore
 
-FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kg_m2", "Td_Nm"]
+FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2", "Td_Nm"]
 
 
 def _forbid_refit(monkeypatch):
@@ -168,7 +168,7 @@ def test_cone_angle_sensitivity_design_physics_and_thesis_trends(study):
     # Table 3.10's min / max columns are the axial extremes of Table 3.7 (alpha = 1.565)
     for f in [f for f in syn.doe_factors if f.symbol in "ABCDE"]:
         col = {"mu": "mu", "Fapp": "Fapp_N", "Tapp": "Tapp_s", "d-Omega": "dOmega_rpm",
-               "Inertia": "inertia_kg_m2"}[f.name]
+               "Inertia": "inertia_kgm2"}[f.name]
         assert (runs[col].min(), runs[col].max()) == pytest.approx((f.axial_min, f.axial_max),
                                                                    rel=1e-5)
     # analytic contact pressure p = F / (2 pi R b sin(alpha)): the level ratio at equal factors
@@ -207,7 +207,7 @@ def test_study_optimum_matches_hand_derived_force_limit(study):
     assert p["Fapp_N"] == pytest.approx(f_max, rel=1e-3)
     assert p["mu"] == pytest.approx(0.1, abs=1e-4)
     assert p["dOmega_rpm"] == pytest.approx(700, abs=0.5)
-    assert p["inertia_kg_m2"] == pytest.approx(0.15, abs=1e-4)
+    assert p["inertia_kgm2"] == pytest.approx(0.15, abs=1e-4)
     assert opt["responses"]["Cp_MPa"] <= 4.0 + 1e-9
     # the fitted surrogate agrees with the analytical model at the optimum
     assert opt["responses"]["Ts_s"] == pytest.approx(opt["simulated"]["Ts_s"], rel=0.02)

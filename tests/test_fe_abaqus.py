@@ -1,14 +1,13 @@
 """Abaqus/CalculiX .inp writer and reader; tetra10 node order verified, not assumed."""
 
-import meshio
 import numpy as np
 import pytest
 
+from synchrofem.catalog import material
 from synchrofem.errors import InputError
 from synchrofem.fe import shapes
-from synchrofem.fe.materials import material
-from synchrofem.fe.solid import TETRA10_EDGES
-from synchrofem.mesh.abaqus import read_inp, write_inp
+from synchrofem.fe.groups import TETRA10_EDGES
+from synchrofem.fe.inp import read_inp, write_inp
 
 
 @pytest.fixture(scope="module")

@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from synchrofem.catalog import material
 from synchrofem.fe import beam
 from synchrofem.fe import constraints as con
-from synchrofem.fe.materials import lame, material
+from synchrofem.fe.materials import lame
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.system import SystemBuilder
 

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
+from synchrofem.catalog import material
 from synchrofem.fe import ccx, shapes
-from synchrofem.fe.materials import material
+from synchrofem.fe.inp import write_inp
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.solid import load_mesh, solid_model
 from synchrofem.fe.system import free_system
-from synchrofem.mesh.abaqus import write_inp
 
 pytestmark = [pytest.mark.ccx,
               pytest.mark.skipif(ccx.executable() is None, reason="ccx not on PATH")]

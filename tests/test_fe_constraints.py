@@ -2,18 +2,18 @@
 
 import math
 
+import meshio
 import numpy as np
 import pytest
 
+from synchrofem.catalog import material
 from synchrofem.errors import InputError
 from synchrofem.fe import constraints as con
 from synchrofem.fe import shapes
-from synchrofem.fe.materials import material
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.singular import check_mechanism
 from synchrofem.fe.solid import solid_model
 from synchrofem.fe.system import SystemBuilder, free_system
-import meshio
 
 STEEL = material("steel")
 L, H = 0.12, 0.012

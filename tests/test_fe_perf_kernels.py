@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from skfem import Basis, ElementTetP1, ElementTetP2, ElementVector, asm
+from skfem import Basis, ElementTetP2, ElementVector, asm
 from skfem.assembly import Dofs
 
+from synchrofem.catalog import material
 from synchrofem.fe import eigen, pardiso, shapes, tetasm
-from synchrofem.fe.materials import material
 from synchrofem.fe.solid import _skfem_mesh, _volume_cells, mass, solid_model, stiffness
 
 STEEL = material("steel")

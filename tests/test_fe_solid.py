@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
+from synchrofem.catalog import material
 from synchrofem.fe import shapes
-from synchrofem.fe.materials import material
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.solid import solid_model
 from synchrofem.fe.system import free_system

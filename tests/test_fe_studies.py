@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from synchrofem import catalog
+from synchrofem import assembly, catalog
 from synchrofem.errors import InputError
-from synchrofem.fe import assembly as A
 from synchrofem.fe import shapes
 from synchrofem.fe.materials import lame
 from synchrofem.fe.modal import solve_modal
@@ -39,7 +38,7 @@ def tubes():
 
 def _model(mesh, state, mat=STEEL):
     mats = {k: mat for k in ("hub", "sleeve", "clutch_body")}
-    return A.model_from_mesh(mesh, mats, state=state, size_m=H, name="SC-74")
+    return assembly.model_from_mesh(mesh, mats, state=state, size_m=H, name="SC-74")
 
 
 @pytest.fixture(scope="module")
@@ -57,8 +56,8 @@ def rigid_engaged(tubes):
 
 def test_tie_pairs_follow_the_state():
     parts = ["sleeve", "hub", "detent1", "detent1_ball", "ring1", "ring2", "clutch_body"]
-    neutral = {(p.slave, p.master) for p in A.tie_pairs(parts, "neutral")}
-    engaged = {(p.slave, p.master) for p in A.tie_pairs(parts, "engaged")}
+    neutral = {(p.slave, p.master) for p in assembly.tie_pairs(parts, "neutral")}
+    engaged = {(p.slave, p.master) for p in assembly.tie_pairs(parts, "engaged")}
     assert ("sleeve:spline_flanks", "hub:spline_flanks") in neutral
     assert ("ring1:cone_inner", "ring2:cone_outer") in neutral
     assert ("ring2:cone_inner", "clutch_body:cone_outer") in neutral
@@ -69,8 +68,8 @@ def test_tie_pairs_follow_the_state():
 def test_adjusted_tie_bridges_the_gap_exactly_for_rigid_motion(engaged):
     gaps = {t.pair.master: t.gap_m for t in engaged.ties}
     assert gaps["hub:spline_flanks"] == pytest.approx(GAP, rel=1e-3)
-    assert A.tie_rigid_residual(engaged) < 1e-12
-    c = A.build_system(SYN, engaged)
+    assert engaged.tie_rigid_residual < 1e-12
+    c = assembly.build_system(SYN, engaged)
     r = solve_modal(c.system, c.allowed + 4)
     assert c.allowed == 6 and r.n_rigid == 6
     assert r.backward_errors.max() < 1e-8
@@ -83,10 +82,10 @@ def test_tied_pair_reproduces_a_single_body(tubes):
     h = H
     pair = shapes.coaxial_tubes([HUB, ("sleeve", -0.010, 0.010, 0.030 + GAP, 0.040,
                                        "spline_flanks", "outer")], h)
-    m = A.model_from_mesh(pair, {"hub": STEEL, "sleeve": STEEL}, state="neutral", size_m=h)
+    m = assembly.model_from_mesh(pair, {"hub": STEEL, "sleeve": STEEL}, state="neutral", size_m=h)
     whole = solid_model(shapes.tube(0.020, 0.015, 0.040, h), {"tube": STEEL})
     assert m.solid.mass_of() == pytest.approx(whole.mass_of(), rel=2e-3)
-    tied = solve_modal(A.build_system(SYN, m).system, 10)
+    tied = solve_modal(assembly.build_system(SYN, m).system, 10)
     one = solve_modal(free_system(whole), 10)
     assert tied.n_rigid == one.n_rigid == 6
     assert np.allclose(tied.flexible_hz[:2], one.flexible_hz[:2], rtol=2e-3)
@@ -95,7 +94,7 @@ def test_tied_pair_reproduces_a_single_body(tubes):
 
 def test_untied_cluster_is_a_named_mechanism(tubes):
     neutral = _model(tubes, "neutral")          # neutral: no tie to the clutch body
-    c = A.build_system(SYN, neutral)
+    c = assembly.build_system(SYN, neutral)
     assert c.allowed == 12
     r = solve_modal(c.system, c.allowed + 2)
     names = check_mechanism(c.system, r, c.allowed, c.groups)
@@ -145,7 +144,7 @@ def _torsion_modes(c, r):
 def test_shafts_on_bearings_leave_rotation_and_inertia_matches_torsion_chain(rigid_engaged,
                                                                             config):
     engaged = rigid_engaged
-    c = A.build_system(SYN, engaged, shafts=config)
+    c = assembly.build_system(SYN, engaged, shafts=config)
     assert c.allowed == 1
     r = solve_modal(c.system, 12)
     assert r.n_rigid == 1 and r.backward_errors.max() < 1e-8
@@ -167,13 +166,13 @@ def test_shafts_on_bearings_leave_rotation_and_inertia_matches_torsion_chain(rig
         return _torsion_chain_hz([("shaft", l_in, g * jp, rho * jp), ("disc", j_syn),
                                   ("shaft", l_out, g * jp, rho * jp), ("disc", j_applied)])[0]
 
-    f_with = chain(SYN.test.applied_inertia_kg_m2)
+    f_with = chain(SYN.test.applied_inertia_kgm2)
     fe = _torsion_modes(c, r)
     assert min(abs(f / f_with - 1) for f in fe) < 5e-3
     # without the applied inertia the torsion mode rises as the closed form predicts
     light = dataclasses.replace(SYN, test=dataclasses.replace(SYN.test,
-                                                              applied_inertia_kg_m2=1e-9))
-    c0 = A.build_system(light, engaged, shafts=config)
+                                                              applied_inertia_kgm2=1e-9))
+    c0 = assembly.build_system(light, engaged, shafts=config)
     r0 = solve_modal(c0.system, 12)
     f_without = chain(1e-9)
     assert f_with < 0.8 * f_without

@@ -7,7 +7,7 @@ import pytest
 from geometry.profile import mass_properties, polygon
 from synchrofem import catalog
 from synchrofem.errors import InputError
-from synchrofem.mesh import params as P
+from synchrofem.mesh import params
 from synchrofem.mesh.calibrate import occ_mass_properties, with_values
 
 
@@ -35,14 +35,14 @@ def test_calibrated_parts_match_table_3_3(name, detail):
             continue
         mp = occ_mass_properties(syn, key, detail)
         assert mp["mass_kg"] == pytest.approx(row.mass_kg, rel=0.10), key
-        assert mp["Ixx_axis"] == pytest.approx(row.inertia_kg_m2[0], rel=0.10), key
+        assert mp["Ixx_axis"] == pytest.approx(row.inertia_kgm2[0], rel=0.10), key
         checked += 1
     assert checked >= 3
 
 
 def test_layout_uses_thesis_numbers():
     syn = catalog.load("SC-74")
-    L = P.layout(syn)
+    L = params.layout(syn)
     assert L.cone_r == (0.037,)                        # Table 3.1
     assert L.x_front == pytest.approx(0.00972)         # Table 3.4 sleeve-cone 1
     assert L.x_cc == pytest.approx(0.01569)            # Table 3.4 cone 1-CBR
@@ -59,29 +59,29 @@ def test_bore_not_below_outer_radius_is_an_error():
     syn = catalog.load("SC-74")
     bad = with_values(syn, {"hub_bore_radius": 0.05})
     with pytest.raises(InputError, match="hub: hub_bore_radius"):
-        P.hub_params(bad)
+        params.hub_params(bad)
 
 
 def test_tooth_count_that_does_not_fit():
     syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 400})
     with pytest.raises(InputError, match="sleeve_teeth"):
-        P.layout(syn)
+        params.layout(syn)
 
 
 def test_overlapping_ring_teeth_backlash():
     syn = with_values(catalog.load("SC-74"), {"ring_backlash_max": 0.004})
     with pytest.raises(InputError, match="ring1: ring_backlash_max"):
-        P.layout(syn, "max")
+        params.layout(syn, "max")
 
 
 def test_unknown_part_and_state():
     syn = catalog.load("SC-74")
     with pytest.raises(InputError, match="ring3"):
-        P.part_params(syn, "ring3")
+        params.part_params(syn, "ring3")
     with pytest.raises(InputError, match="part"):
-        P.part_params(syn, "gear")
+        params.part_params(syn, "gear")
     with pytest.raises(InputError, match="state"):
-        P.assembly_params(syn, "half")
+        params.assembly_params(syn, "half")
 
 
 def test_full_detail_teeth_named_with_the_chamfer_angle(tmp_path, monkeypatch):
@@ -89,10 +89,10 @@ def test_full_detail_teeth_named_with_the_chamfer_angle(tmp_path, monkeypatch):
     with the axis, i.e. their normals have |n_x| = sin(beta); flanks are named too."""
     import numpy as np
 
-    import synchrofem.mesh as M
-    monkeypatch.setattr(M, "MESH_DIR", tmp_path)
+    from synchrofem import mesh
+    monkeypatch.setattr(mesh, "MESH_DIR", tmp_path)
     syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 12})
-    res = M.part_mesh(syn, "clutch_body", detail="full", size_m=5e-3)
+    res = mesh.part_mesh(syn, "clutch_body", detail="full", size_m=5e-3)
     fd = res.mesh.field_data
     assert "surf:clutch_body:dog_flanks" in fd
     tri = res.region("surf:clutch_body:dog_chamfers")[:, :3]
@@ -111,11 +111,11 @@ def test_full_detail_brep_has_no_sliver_edges():
     import gmsh
 
     from geometry.assembly import builder
-    from synchrofem.mesh import build as B
+    from synchrofem.mesh import build
     syn = catalog.load("SC-74")
     for key in ("ring1", "clutch_body"):
-        p = P.part_params(syn, key)
-        with B.session(key):
+        p = params.part_params(syn, key)
+        with build.session(key):
             built = builder(p).build(p, "full")
             lengths = [gmsh.model.occ.getMass(1, c) for _, c in gmsh.model.getEntities(1)]
             faces = {t for _, t in gmsh.model.getEntities(2)}

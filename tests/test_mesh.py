@@ -9,38 +9,36 @@ import gmsh
 import numpy as np
 import pytest
 
-import synchrofem.mesh as M
-from geometry.sleeve import profile as sleeve_profile
 from geometry.profile import mass_properties as profile_mp
-from synchrofem import catalog
+from geometry.sleeve import profile as sleeve_profile
+from synchrofem import catalog, mesh
 from synchrofem.errors import InputError
-from synchrofem.mesh import build as B
-from synchrofem.mesh import params as P
+from synchrofem.fe.groups import TETRA10_EDGES as EDGES
+from synchrofem.mesh import build, params
 from synchrofem.mesh.calibrate import with_values
-from synchrofem.mesh.massprops import EDGES
 
 SIZE = 4e-3
 
 
 @pytest.fixture(autouse=True)
 def _tmp_cache(tmp_path, monkeypatch):
-    monkeypatch.setattr(M, "MESH_DIR", tmp_path / "meshes")
+    monkeypatch.setattr(mesh, "MESH_DIR", tmp_path / "meshes")
 
 
 @pytest.fixture(scope="module")
 def sc74_neutral(tmp_path_factory):
-    old = M.MESH_DIR
-    M.MESH_DIR = tmp_path_factory.mktemp("asm")
+    old = mesh.MESH_DIR
+    mesh.MESH_DIR = tmp_path_factory.mktemp("asm")
     try:
-        return M.assembly_mesh("SC-74", "neutral", size_m=SIZE)
+        return mesh.assembly_mesh("SC-74", "neutral", size_m=SIZE)
     finally:
-        M.MESH_DIR = old
+        mesh.MESH_DIR = old
 
 
 def test_sleeve_mesh_matches_closed_form_and_node_order():
     syn = catalog.load("SC-74")
-    res = M.part_mesh(syn, "sleeve", size_m=SIZE)
-    exact = profile_mp(sleeve_profile(P.sleeve_params(syn), "axisym"), 7800.0)
+    res = mesh.part_mesh(syn, "sleeve", size_m=SIZE)
+    exact = profile_mp(sleeve_profile(params.sleeve_params(syn), "axisym"), 7800.0)
     e = res.mass_properties[0]
     assert e["mass_kg"] == pytest.approx(exact["mass_kg"], rel=2e-3)
     assert e["Ixx"] == pytest.approx(exact["Ixx"], rel=3e-3)
@@ -52,7 +50,7 @@ def test_sleeve_mesh_matches_closed_form_and_node_order():
         mid = 0.5 * (pts[cells[:, a]] + pts[cells[:, b]])
         L = np.linalg.norm(pts[cells[:, a]] - pts[cells[:, b]], axis=1)
         assert np.max(np.linalg.norm(pts[cells[:, 4 + k]] - mid, axis=1) / L) < 0.2
-    assert res.quality["min_sicn"] >= B.MIN_SICN
+    assert res.quality["min_sicn"] >= build.MIN_SICN
     assert not gmsh.isInitialized()          # no leaked gmsh state
 
 
@@ -69,17 +67,17 @@ def test_assembly_names_every_interface_and_matches_table_3_3(sc74_neutral):
         assert len(sc74_neutral.region(name)), name
     syn = catalog.load("SC-74")
     for e in sc74_neutral.mass_properties:
-        row = syn.part(P.thesis_key(e["name"]))
+        row = syn.part(params.thesis_key(e["name"]))
         if row.confidence != "low":
             assert e["mass_kg"] == pytest.approx(row.mass_kg, rel=0.10), e["name"]
-            assert e["Ixx"] == pytest.approx(row.inertia_kg_m2[0], rel=0.10), e["name"]
+            assert e["Ixx"] == pytest.approx(row.inertia_kgm2[0], rel=0.10), e["name"]
     assert set(sc74_neutral.materials.values()) <= set(syn.materials)
     assert sc74_neutral.materials["ring1"] == "sintered brass"
 
 
 def _cone_gap(res, surf, partner_r, syn):
     """Normal distance of the nodes of ``surf`` from the partner's cone of revolution."""
-    L = P.layout(syn)
+    L = params.layout(syn)
     pts = res.mesh.points[np.unique(res.region(surf))]
     r = np.hypot(pts[:, 1], pts[:, 2])
     r_cone = partner_r + (pts[:, 0] - L.x_cc) * math.tan(L.alpha)
@@ -89,25 +87,25 @@ def _cone_gap(res, surf, partner_r, syn):
 def test_cone_gap_neutral_and_contact_engaged(sc74_neutral):
     """Neutral: the ring cone stands off by cone_axial_gap * sin(alpha); engaged: contact."""
     syn = catalog.load("SC-74")
-    L = P.layout(syn)
+    L = params.layout(syn)
     g = _cone_gap(sc74_neutral, "surf:ring1:cone_inner", L.cone_r[0], syn)
     expect = syn.a("cone_axial_gap") * math.sin(L.alpha)
     assert np.allclose(g, expect, atol=2e-6)         # ring moved -x: the interface opens
-    eng = M.assembly_mesh("SC-74", "engaged", size_m=SIZE)
+    eng = mesh.assembly_mesh("SC-74", "engaged", size_m=SIZE)
     assert np.abs(_cone_gap(eng, "surf:ring1:cone_inner", L.cone_r[0], syn)).max() < 2e-6
     assert np.abs(_cone_gap(eng, "surf:clutch_body:cone_outer", L.cone_r[0], syn)).max() < 2e-6
 
 
 def test_cache_and_determinism(tmp_path, monkeypatch):
-    a = M.part_mesh("SC-74", "detent1", size_m=SIZE)
+    a = mesh.part_mesh("SC-74", "detent1", size_m=SIZE)
     mtime = a.path.stat().st_mtime_ns
-    b = M.part_mesh("SC-74", "detent1", size_m=SIZE)
+    b = mesh.part_mesh("SC-74", "detent1", size_m=SIZE)
     assert b.path == a.path and b.path.stat().st_mtime_ns == mtime      # cache hit
-    monkeypatch.setattr(M, "MESH_DIR", tmp_path / "other")
-    c = M.part_mesh("SC-74", "detent1", size_m=SIZE)
+    monkeypatch.setattr(mesh, "MESH_DIR", tmp_path / "other")
+    c = mesh.part_mesh("SC-74", "detent1", size_m=SIZE)
     assert c.path != a.path
     assert np.array_equal(c.mesh.points, a.mesh.points)                 # deterministic
-    d = M.part_mesh("SC-74", "detent1", size_m=0.8 * SIZE)
+    d = mesh.part_mesh("SC-74", "detent1", size_m=0.8 * SIZE)
     assert d.path.parent.name != a.path.parent.name                     # size is in the key
 
 
@@ -115,37 +113,37 @@ def test_full_detail_ring_passes_the_quality_threshold():
     """The full-detail blocker ring (36 chamfered teeth, lugs) at the default size: above the
     documented threshold (it was 0.002 with sliver edges) and within 10 % of Table 3.3."""
     syn = catalog.load("SC-74")
-    res = M.part_mesh(syn, "ring1", detail="full")
-    assert res.quality["min_sicn"] >= B.MIN_SICN
+    res = mesh.part_mesh(syn, "ring1", detail="full")
+    assert res.quality["min_sicn"] >= build.MIN_SICN
     row = syn.part("ring1")
     e = res.mass_properties[0]
     assert e["mass_kg"] == pytest.approx(row.mass_kg, rel=0.10)
-    assert e["Ixx"] == pytest.approx(row.inertia_kg_m2[0], rel=0.10)
+    assert e["Ixx"] == pytest.approx(row.inertia_kgm2[0], rel=0.10)
     for name in ("surf:ring1:cone_inner", "surf:ring1:blocker_chamfers", "surf:ring1:lugs"):
         assert len(res.region(name)), name
 
 
 def test_quality_threshold_is_an_error(monkeypatch):
-    monkeypatch.setattr(B, "MIN_SICN", 1.01)
-    with pytest.raises(B.MeshError, match="detent1.*quality below threshold"):
-        M.part_mesh("SC-74", "detent1", size_m=SIZE)
+    monkeypatch.setattr(build, "MIN_SICN", 1.01)
+    with pytest.raises(build.MeshError, match="detent1.*quality below threshold"):
+        mesh.part_mesh("SC-74", "detent1", size_m=SIZE)
     assert not gmsh.isInitialized()
 
 
 def test_interpenetrating_clearance_names_both_parts():
     syn = with_values(catalog.load("SC-74"), {"ring_body_clearance": -0.0005})
     with pytest.raises(InputError, match="ring1"):
-        M.assembly_mesh(syn, "neutral", size_m=SIZE)
+        mesh.assembly_mesh(syn, "neutral", size_m=SIZE)
     syn = with_values(catalog.load("SC-74"), {"hub_width": 0.0195})
     with pytest.raises(InputError, match="hub/.*ring1|ring1/.*hub|interpenetrate"):
-        M.assembly_mesh(syn, "neutral", size_m=SIZE)
+        mesh.assembly_mesh(syn, "neutral", size_m=SIZE)
 
 
 def test_bad_size_and_detail():
     with pytest.raises(InputError, match="size_m"):
-        M.part_mesh("SC-74", "hub", size_m=1.0)
+        mesh.part_mesh("SC-74", "hub", size_m=1.0)
     with pytest.raises(InputError, match="detail"):
-        M.part_mesh("SC-74", "hub", detail="fine")
+        mesh.part_mesh("SC-74", "hub", detail="fine")
 
 
 def test_cli_mesh_writes_all_formats(tmp_path, capsys):
@@ -169,7 +167,7 @@ def test_ccx_runs_exported_part(tmp_path):
     from synchrofem.fe import ccx
     from synchrofem.mesh.io import write_outputs
     syn = catalog.load("SC-74")
-    res = M.part_mesh(syn, "ring1", size_m=SIZE)
+    res = mesh.part_mesh(syn, "ring1", size_m=SIZE)
     paths = write_outputs(res, syn, tmp_path)
     f, *_ = ccx.run(paths["inp"], timeout_s=120)
     assert len(f) >= 7

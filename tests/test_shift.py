@@ -11,8 +11,8 @@ import pytest
 
 from synchrofem.design import cone_torque
 from synchrofem.errors import InputError, PhysicsWarning
-from synchrofem.shift import from_catalog, simulate
 from synchrofem.shift import forces as fz
+from synchrofem.shift import from_catalog, simulate
 from synchrofem.synctime import friction_energy, sync_time
 
 NAMES = ("SC-74", "DC-170", "TC-100")
@@ -30,7 +30,7 @@ def _analytic_reference(r):
     t_c = r.event_time("seat")
     M = lambda F: float(cone_torque(F, p.mu, list(p.mean_radii_m), p.half_angle_rad))
     ramp_left = max(p.ramp_s - t_c, 0.0)
-    args = (p.output_inertia_kg_m2, p.delta_omega_rad_s, M(p.force_N), ramp_left,
+    args = (p.output_inertia_kgm2, p.delta_omega_rad_s, M(p.force_N), ramp_left,
             M(fz.fork_force(t_c, p)))
     return t_c, args
 
@@ -60,7 +60,7 @@ def test_zero_gap_limit_is_the_analytical_model():
                      cone_axial_gap_m=0.0, film_squeeze_start_m=2e-6)
     r = simulate(p)
     M = float(cone_torque(p.force_N, p.mu, list(p.mean_radii_m), p.half_angle_rad))
-    ref = sync_time(p.output_inertia_kg_m2, p.delta_omega_rad_s, M, p.ramp_s)
+    ref = sync_time(p.output_inertia_kgm2, p.delta_omega_rad_s, M, p.ramp_s)
     assert r.sync_time_s == pytest.approx(ref, rel=1e-6)
 
 

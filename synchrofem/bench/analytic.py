@@ -6,9 +6,10 @@ import time
 
 import numpy as np
 
+from synchrofem.synctime import evaluate, sync_time
+
 
 def run() -> list[dict]:
-    from synchrofem.synctime import evaluate, sync_time
 
     n = 1_000_000
     rng = np.random.default_rng(0)

@@ -9,14 +9,15 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from synchrofem import reference
 from synchrofem.doe.analysis import analyze
+from synchrofem.doe.desirability import Goal, optimize_desirability
 from synchrofem.doe.table import read_table
 
-FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kg_m2", "Td_Nm"]
+FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2", "Td_Nm"]
 
 
 def _data_path() -> Path:
-    from synchrofem import reference
 
     return reference.path("table_4_2_doe_sc74.csv")
 
@@ -28,7 +29,6 @@ def one_analysis(table) -> dict:
 
 
 def one_optimization(table):
-    from synchrofem.doe.desirability import Goal, optimize_desirability
 
     an = {"Ts_s": analyze(table, FACTORS, "Ts_s", transform=-0.5, model="2fi",
                           center_replicates=8),

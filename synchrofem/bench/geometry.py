@@ -8,8 +8,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import synchrofem.mesh as M
-from synchrofem import catalog
+from synchrofem import catalog, mesh
 from synchrofem.mesh.params import part_keys
 
 CMD = ".venv/bin/python -m synchrofem.bench geometry"
@@ -21,20 +20,20 @@ def _row(name, value, unit, goal="-"):
 
 def run() -> list[dict]:
     rows = []
-    old = M.MESH_DIR
+    old = mesh.MESH_DIR
     with tempfile.TemporaryDirectory() as tmp:
-        M.MESH_DIR = Path(tmp)
+        mesh.MESH_DIR = Path(tmp)
         try:
             syn = catalog.load("SC-74")
             for key in part_keys(syn):
                 if key in ("detent2", "detent3"):
                     continue
                 t0 = time.perf_counter()
-                r = M.part_mesh(syn, key, "axisym")
+                r = mesh.part_mesh(syn, key, "axisym")
                 rows.append(_row(f"SC-74 {key} axisym mesh time", time.perf_counter() - t0, "s",
                                  "<= 2"))
             t0 = time.perf_counter()
-            r = M.assembly_mesh(syn, "neutral", "nom", "full")
+            r = mesh.assembly_mesh(syn, "neutral", "nom", "full")
             dt = time.perf_counter() - t0
             q = r.quality
             rows += [_row("SC-74 full assembly mesh time", dt, "s", "<= 60"),
@@ -46,5 +45,5 @@ def run() -> list[dict]:
             rows += [_row(f"SC-74 full assembly, phase {k[:-2]}", v, "s")
                      for k, v in r.timings.items()]
         finally:
-            M.MESH_DIR = old
+            mesh.MESH_DIR = old
     return rows

@@ -74,9 +74,9 @@ def exponent(x, y) -> float:
 
 
 def measure(sizes=SIZES_MM, threads=THREADS, cli: bool = True) -> list[dict]:
+    from synchrofem.catalog import material
     from synchrofem.fe import ccx, shapes
-    from synchrofem.fe.materials import material
-    from synchrofem.mesh.abaqus import write_inp
+    from synchrofem.fe.inp import write_inp
 
     rows, table = [], []
     for h in sizes:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import statistics
 import time
 
+from synchrofem.shift import from_catalog, simulate
+
 
 def run() -> list[dict]:
-    from synchrofem.shift import from_catalog, simulate
 
     p = from_catalog("SC-74")
     simulate(p)  # warm-up (imports, caches)

@@ -54,7 +54,7 @@ class TestConditions:
     delta_omega_rpm: float
     friction_coefficient: float
     friction_coefficient_std: float
-    applied_inertia_kg_m2: float
+    applied_inertia_kgm2: float
     applied_force_N: float
     ramp_time_s: float
 
@@ -72,7 +72,7 @@ class Part:
     code: str
     count: int
     mass_kg: float
-    inertia_kg_m2: tuple[float, float, float]
+    inertia_kgm2: tuple[float, float, float]
     confidence: str
     material: str
     friction_lining: str | None = None
@@ -186,7 +186,7 @@ _TEST_BOUNDS = {
     "delta_omega_rpm": (1.0, 20000.0),
     "friction_coefficient": (0.005, 0.5),
     "friction_coefficient_std": (0.0, 0.2),
-    "applied_inertia_kg_m2": (1e-4, 100.0),
+    "applied_inertia_kgm2": (1e-4, 100.0),
     "applied_force_N": (1.0, 1e5),
     "ramp_time_s": (0.0, 10.0),
 }
@@ -346,10 +346,10 @@ def parse_test(raw: Mapping, src: str) -> TestConditions:
 
 def parse_part(raw: Mapping, src: str, materials: Mapping[str, Material]) -> Part:
     s = f"{src} [[parts]] {raw.get('key', '?')}"
-    inertia = raw.get("inertia_kg_m2")
+    inertia = raw.get("inertia_kgm2")
     if not isinstance(inertia, list) or len(inertia) != 3:
-        raise InputError(_where(s, "inertia_kg_m2"), "must be a list [Ixx, Iyy, Izz]")
-    inertia_t = tuple(_num(s, {"inertia_kg_m2": x}, "inertia_kg_m2", _PART_INERTIA_BOUNDS)
+        raise InputError(_where(s, "inertia_kgm2"), "must be a list [Ixx, Iyy, Izz]")
+    inertia_t = tuple(_num(s, {"inertia_kgm2": x}, "inertia_kgm2", _PART_INERTIA_BOUNDS)
                       for x in inertia)
     material = _str(s, raw, "material")
     lining = raw.get("friction_lining")
@@ -364,7 +364,7 @@ def parse_part(raw: Mapping, src: str, materials: Mapping[str, Material]) -> Par
         raise InputError(_where(s, "count"), f"must be an integer >= 1, got {count!r}")
     return Part(key=_str(s, raw, "key"), thesis_part=_str(s, raw, "thesis_part"),
                 code=_str(s, raw, "code"), count=count,
-                mass_kg=_num(s, raw, "mass_kg", _PART_MASS_BOUNDS), inertia_kg_m2=inertia_t,
+                mass_kg=_num(s, raw, "mass_kg", _PART_MASS_BOUNDS), inertia_kgm2=inertia_t,
                 confidence=confidence, material=material, friction_lining=lining)
 
 
@@ -448,15 +448,29 @@ def parse_synchronizer(raw: Mapping, src: str, materials, shafts, assumptions) -
 
 
 @lru_cache(maxsize=None)
+def materials() -> Mapping[str, Material]:
+    """The materials of Table 3.5 (``steel``, ``carbon``, ``molybdenum``, ``sintered brass``)."""
+    return parse_materials(_read(DATA / "materials.toml"))
+
+
+def material(name: str) -> Material:
+    """Material by name, case-insensitive (``InputError`` naming the known ones otherwise)."""
+    known = materials()
+    for k, v in known.items():
+        if k.lower() == str(name).strip().lower():
+            return v
+    raise InputError("material", f"unknown material {name!r}; known: {sorted(known)}")
+
+
+@lru_cache(maxsize=None)
 def load(name: str) -> Synchronizer:
     """Load and validate one synchronizer of the catalog (cached; the result is immutable)."""
     if name not in _FILES:
         raise InputError("synchronizer", f"unknown synchronizer {name!r}; "
                          f"choose one of {', '.join(_FILES)}")
-    materials = parse_materials(_read(DATA / "materials.toml"))
     shafts = parse_shafts(_read(DATA / "shafts.toml"))
     assumptions = load_assumptions(name)
-    return parse_synchronizer(_read(DATA / _FILES[name]), _FILES[name], materials, shafts,
+    return parse_synchronizer(_read(DATA / _FILES[name]), _FILES[name], materials(), shafts,
                               assumptions)
 
 

@@ -14,6 +14,7 @@ import pkgutil
 import sys
 import warnings
 
+import synchrofem.cli as pkg
 from synchrofem.errors import InputError, PhysicsWarning
 
 
@@ -27,7 +28,6 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="synchrofem",
                      description="Synchronizer dynamics: analytical, multibody, FE modal, DOE.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    import synchrofem.cli as pkg
 
     for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):

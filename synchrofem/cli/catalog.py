@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from synchrofem import catalog
+from synchrofem.identify import identify_cone_angle
 from synchrofem.store import to_json
 
 
 def _catalog(args) -> int:
-    from synchrofem import catalog
 
     if not args.synchronizer:
         print("\n".join(catalog.names()))
@@ -17,7 +18,6 @@ def _catalog(args) -> int:
 
 
 def _assumptions(args) -> int:
-    from synchrofem import catalog
 
     if args.markdown:
         print(catalog.assumptions_markdown(), end="")
@@ -29,7 +29,6 @@ def _assumptions(args) -> int:
 
 
 def _identify(args) -> int:
-    from synchrofem.identify import identify_cone_angle
 
     fit = identify_cone_angle(drag_acts=args.drag_acts)
     if args.json:

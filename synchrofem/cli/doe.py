@@ -5,13 +5,18 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from synchrofem.doe.analysis import analyze
+from synchrofem.doe.coding import factors_from_catalog
+from synchrofem.doe.designs import ccd_design, thesis_alpha
+from synchrofem.doe.desirability import optimize_desirability, parse_goal
+from synchrofem.doe.report import anova_markdown, stats_markdown, write_report
+from synchrofem.doe.runner import AnalyticModel, results_table, run_design
+from synchrofem.doe.table import read_table, write_table
 from synchrofem.errors import InputError
 from synchrofem.store import to_json
 
 
 def _design(args) -> int:
-    from synchrofem.doe.coding import factors_from_catalog
-    from synchrofem.doe.designs import ccd_design, thesis_alpha
 
     facs = factors_from_catalog(args.study, sensitivity=args.sensitivity)
     alpha = thesis_alpha(facs) if args.alpha == "practical" else args.alpha
@@ -23,8 +28,6 @@ def _design(args) -> int:
 
 
 def _run(args) -> int:
-    from synchrofem.doe.runner import AnalyticModel, results_table, run_design
-    from synchrofem.doe.table import read_table, write_table
 
     if args.model != "analytic":
         raise InputError("model", f"only 'analytic' is available today, got {args.model!r}")
@@ -68,8 +71,6 @@ def _per_response(value: str, response: str, what: str) -> str:
 
 
 def _analysis(args, tab, response: str):
-    from synchrofem.doe.analysis import analyze
-    from synchrofem.doe.coding import factors_from_catalog
 
     factors = _split(args.factors)
     cats = _split(args.categorical)
@@ -85,17 +86,14 @@ def _analysis(args, tab, response: str):
 
 
 def _analyze(args) -> int:
-    from synchrofem.doe.table import read_table
 
     a = _analysis(args, read_table(args.table), args.response)
     if args.report:
-        from synchrofem.doe.report import write_report
 
         write_report(a, args.report)
     if args.json:
         print(to_json(a.to_dict()))
     else:
-        from synchrofem.doe.report import anova_markdown, stats_markdown
 
         print(anova_markdown(a))
         print()
@@ -121,8 +119,6 @@ def _keyed(items, what: str, n_max: int = 1) -> dict[str, list[float]]:
 
 
 def _optimize(args) -> int:
-    from synchrofem.doe.desirability import optimize_desirability, parse_goal
-    from synchrofem.doe.table import read_table
 
     if not args.goal:
         raise InputError("goal", "give at least one --goal RESPONSE=min|max|target:T|range:L:U")

@@ -7,9 +7,16 @@ from __future__ import annotations
 
 import json
 import sys
+import tomllib
 from pathlib import Path
 
 from synchrofem import catalog
+from synchrofem.mesh import assembly_mesh, part_mesh
+from synchrofem.mesh.build import MeshError
+from synchrofem.mesh.calibrate import UNKNOWNS, calibrate, with_values
+from synchrofem.mesh.io import write_outputs
+from synchrofem.mesh.render import render
+from synchrofem.mesh.report import write_report
 from synchrofem.progress import Progress
 
 
@@ -53,7 +60,6 @@ def register(sub):
 
 
 def _mesh(args):
-    from synchrofem.mesh import assembly_mesh, part_mesh
     size = None if args.size_mm is None else args.size_mm * 1e-3
     if args.part:
         return part_mesh(args.synchronizer, args.part, args.detail, size, backlash=args.backlash)
@@ -62,12 +68,10 @@ def _mesh(args):
 
 
 def run_mesh(args) -> int:
-    from synchrofem.mesh.io import write_outputs
     syn = catalog.load(args.synchronizer)
     res = _mesh(args)
     paths = write_outputs(res, syn, args.out)
     if args.render:
-        from synchrofem.mesh.render import render
         paths["png"] = render(res.mesh, args.out / "mesh.png", title=args.out.name)
     info = {"paths": {k: str(v) for k, v in paths.items()}, "cache": str(res.path),
             "quality": res.quality,
@@ -99,7 +103,6 @@ def default_jobs(full: bool = False) -> list[dict]:
 def study_jobs(path: Path) -> list[dict]:
     """The meshes a modal study TOML uses: every Table 3.3 part at each convergence size and
     the assemblies (neutral/engaged) at the study's assembly size (axisym)."""
-    import tomllib
     cfg = tomllib.loads(path.read_text())
     jobs = []
     for name in cfg.get("synchronizers", []):
@@ -115,8 +118,6 @@ def study_jobs(path: Path) -> list[dict]:
 
 
 def run_defaults(args) -> int:
-    from synchrofem.mesh import assembly_mesh, part_mesh
-    from synchrofem.mesh.build import MeshError
     studies = args.study if args.study is not None else [
         p for p in (Path("studies/modal.toml"),) if p.exists()]
     jobs = default_jobs(args.full) + [j for s in studies for j in study_jobs(s)]
@@ -141,14 +142,12 @@ def run_defaults(args) -> int:
 
 
 def run_report(args) -> int:
-    from synchrofem.mesh.report import write_report
     for p in write_report(args.out, args.detail, render=not args.no_render):
         print(p)
     return 0
 
 
 def run_calibrate(args) -> int:
-    from synchrofem.mesh.calibrate import UNKNOWNS, calibrate, with_values
     syn = catalog.load(args.synchronizer)
     details = ("axisym", "full") if args.detail == "both" else (args.detail,)
     for key in UNKNOWNS:

@@ -12,14 +12,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from synchrofem import assembly
+from synchrofem.catalog import material
 from synchrofem.errors import InputError, require_positive
+from synchrofem.fe.modal import solve_modal, write_mode_vtu
+from synchrofem.fe.singular import check_mechanism
+from synchrofem.fe.solid import load_mesh, solid_model
+from synchrofem.fe.system import free_system
+from synchrofem.mesh.sizes import describe
 from synchrofem.store import atomic_write_json, to_json
 
 
 def _mesh_case(args):
-    from synchrofem.fe.materials import material
-    from synchrofem.fe.solid import load_mesh, solid_model
-    from synchrofem.fe.system import free_system
 
     mesh, file_materials = load_mesh(args.mesh)
     default = material(args.material) if args.material else None
@@ -32,18 +36,14 @@ def _mesh_case(args):
 
 
 def _synchronizer_case(args):
-    from synchrofem.fe import assembly
 
-    size = (assembly.DEFAULT_SIZE_M.get(args.synchronizer) if args.size_mm is None
-            else args.size_mm * 1e-3)
+    size = None if args.size_mm is None else args.size_mm * 1e-3
     c = assembly.build_case(args.synchronizer, part=args.part, state=args.assembly,
                             shafts=args.shafts, size_m=size, coupling=args.coupling)
     return c.model.mesh, c.model.solid, c.system, c.allowed, c.groups
 
 
 def _run(args) -> int:
-    from synchrofem.fe.modal import solve_modal, write_mode_vtu
-    from synchrofem.fe.singular import check_mechanism
 
     require_positive("modes", args.modes)
     if args.size_mm is not None:
@@ -107,7 +107,8 @@ def register(sub) -> None:
     p.add_argument("--band-hz", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
                    help="all modes with LOW <= f <= HIGH Hz instead of the lowest --modes")
     p.add_argument("--size-mm", type=float, default=None,
-                   help="element size (mm; default 6 for SC-74, 8 for DC-170 and TC-100)")
+                   help=f"element size, mm (default: parts {describe('part')}; assemblies "
+                        f"{describe('assembly')})")
     p.add_argument("--coupling", default="rigid", choices=["rigid", "distributing"],
                    help="shaft-to-bore coupling: RBE2 (rigid) or RBE3 (distributing)")
     p.add_argument("--backend", default="auto", choices=["auto", "pardiso", "superlu"])

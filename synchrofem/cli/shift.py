@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from synchrofem.store import to_json
+from synchrofem.cli.sync_time import add_condition_options
+from synchrofem.errors import require_positive
+from synchrofem.shift import from_catalog, simulate
+from synchrofem.shift.plot import save_figure
+from synchrofem.store import atomic_write_json, atomic_write_text, to_json
 
 
 def _run(args) -> int:
-    from synchrofem.errors import require_positive
-    from synchrofem.shift import from_catalog, simulate
-    from synchrofem.shift.plot import save_figure
-    from synchrofem.store import atomic_write_json, atomic_write_text
 
     for name in ("mu", "force_N", "inertia_kgm2", "delta_omega_rpm"):
         if getattr(args, name) is not None:
@@ -42,7 +42,6 @@ def _run(args) -> int:
 
 
 def register(sub) -> None:
-    from synchrofem.cli.sync_time import add_condition_options
 
     p = sub.add_parser("shift", help="five-phase multibody shift model (CSV + PNG + summary)")
     add_condition_options(p)

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from synchrofem.store import to_json
+from synchrofem.studies import make_figures, run_study
 
 
 def _study(args) -> int:
-    from synchrofem.studies import run_study
 
     summary = run_study(args.file, results_root=args.results, progress=not args.quiet)
     print(to_json(summary, indent=2))
@@ -14,7 +14,6 @@ def _study(args) -> int:
 
 
 def _figures(args) -> int:
-    from synchrofem.studies import make_figures
 
     for path in make_figures(args.results):
         print(path)

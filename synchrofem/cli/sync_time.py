@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 
 from synchrofem.store import to_json
+from synchrofem.synctime import evaluate
 
 
 def _run(args) -> int:
-    from synchrofem.synctime import evaluate
 
     kw = dict(mu=args.mu, force_N=args.force_N, ramp_s=args.ramp_s,
               inertia_kgm2=args.inertia_kgm2, delta_omega_rpm=args.delta_omega_rpm,

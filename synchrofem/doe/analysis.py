@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass
 from functools import cached_property
+from itertools import product
 
 import numpy as np
 
@@ -143,7 +144,6 @@ class Analysis:
         """Per model column, the "unit" columns whose product it is (units: one per continuous
         factor, L-1 effect codes per categorical factor, then a constant 1 used as padding);
         the same Khatri-Rao order as :func:`~synchrofem.doe.terms.term_columns`."""
-        from itertools import product
 
         offsets, j = {}, 0
         for i, f in enumerate(self.data.factors):

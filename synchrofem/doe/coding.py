@@ -12,11 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from synchrofem import catalog
 from synchrofem.errors import InputError
 
 # Catalog factor name -> column name used in design/run tables (Table 4.2's header, SI-ish units)
 CATALOG_COLUMNS = {"mu": "mu", "Fapp": "Fapp_N", "Tapp": "Tapp_s", "d-Omega": "dOmega_rpm",
-                   "Inertia": "inertia_kg_m2", "Td": "Td_Nm", "alpha": "alpha"}
+                   "Inertia": "inertia_kgm2", "Td": "Td_Nm", "alpha": "alpha"}
 
 
 @dataclass(frozen=True)
@@ -85,8 +86,7 @@ def letters(n: int) -> list[str]:
 def factors_from_catalog(synchronizer: str, sensitivity: bool = False,
                          categorical_levels: tuple[str, ...] | None = None) -> tuple[Factor, ...]:
     """The DOE factors of Tables 3.7-3.9 (or 3.10 with ``sensitivity``), named as the columns
-    of Table 4.2 (mu, Fapp_N, Tapp_s, dOmega_rpm, inertia_kg_m2, Td_Nm)."""
-    from synchrofem import catalog
+    of Table 4.2 (mu, Fapp_N, Tapp_s, dOmega_rpm, inertia_kgm2, Td_Nm)."""
 
     syn = catalog.load(synchronizer)
     facs = {f.symbol: f for f in syn.doe_factors}

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from synchrofem.doe.coding import Factor, code, decode
+from synchrofem.doe.coding import Factor, code, decode, factors_from_catalog
+from synchrofem.doe.table import write_table
 from synchrofem.errors import InputError
 
 
@@ -165,7 +166,6 @@ class Design:
                     for n in names}} for i in idx]
 
     def to_csv(self, path: str | Path) -> Path:
-        from synchrofem.doe.table import write_table
 
         return write_table(path, self.columns())
 
@@ -219,7 +219,6 @@ def thesis_design(synchronizer: str = "SC-74", seed: int | None = None,
     """The thesis's design (section 3.5): half-fraction CCD, practical alpha, one centre point,
     axial points clipped to the catalog's bounds (Td at 0). 45 runs for 6 factors; with
     ``sensitivity`` the 5-factor CCD crossed with the 3 cone-angle levels (81 runs)."""
-    from synchrofem.doe.coding import factors_from_catalog
 
     facs = factors_from_catalog(synchronizer, sensitivity=sensitivity)
     return ccd_design(facs, alpha=thesis_alpha(facs), seed=seed)

@@ -13,6 +13,7 @@ Overall D = (prod d_i^r_i)^(1 / sum r_i), r_i the importances (1-5 in Design-Exp
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import product
 
 import numpy as np
 from scipy import optimize
@@ -145,7 +146,6 @@ def optimize_desirability(analyses: dict, goals: list[Goal], n_starts: int = 6,
     Where D = 0 the objective is the total shortfall of the goals (> 0), so a search started
     in an infeasible corner still moves towards the region where every desirability is
     positive."""
-    from itertools import product
 
     missing = [g.response for g in goals if g.response not in analyses]
     if missing:

@@ -7,7 +7,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from scipy import stats
 
+from synchrofem.doe.plotdata import load_plot_data
+from synchrofem.plotting import plt
 from synchrofem.store import atomic_savefig
 
 _PCT_TICKS = (1, 5, 10, 20, 30, 50, 70, 80, 90, 95, 99)
@@ -25,8 +28,6 @@ def _limits(ax, pd):
 
 def normal_probability(pd, ax):
     """Internally studentized residuals against their normal % probability (Blom)."""
-    from scipy import stats
-
     r = pd.residuals
     ok = np.isfinite(r["studentized"])
     ax.plot(r["studentized"][ok], r["normal_quantile"][ok], "o", ms=4)
@@ -130,12 +131,8 @@ DIAGNOSTICS = {"normal_probability": normal_probability, "residuals_vs_run": res
 def draw_plots(outdir: str | Path, response: str) -> list[Path]:
     """``<response>_diagnostics.png`` and ``<response>_contour.png`` from the saved plot data
     in ``outdir`` (written by :func:`~synchrofem.doe.plotdata.write_plot_data`)."""
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from synchrofem.doe.plotdata import load_plot_data
 
     out = Path(outdir)
     pd = load_plot_data(out, response)

@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from synchrofem.doe.plotdata import write_plot_data
+from synchrofem.doe.plots import draw_plots
 from synchrofem.store import atomic_write_json, atomic_write_text
 
 
@@ -92,7 +94,6 @@ def write_report(a, outdir: str | Path, plots: bool = True,
     """Write ``R_report.md``, ``R_anova.csv``, ``R_coefficients.csv``, ``R_fit_statistics.csv``,
     ``R_analysis.json`` and the plot data (:func:`~synchrofem.doe.plotdata.write_plot_data`);
     with ``plots``, draw the figures *from those files* (the same call ``figures`` makes)."""
-    from synchrofem.doe.plotdata import write_plot_data
 
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
@@ -116,7 +117,6 @@ def write_report(a, outdir: str | Path, plots: bool = True,
     written.append(atomic_write_json(out / f"{resp}_analysis.json", a.to_dict()))
     written += write_plot_data(a, out, reference=reference)
     if plots:
-        from synchrofem.doe.plots import draw_plots
 
         written += draw_plots(out, resp)
     return written

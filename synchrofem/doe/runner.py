@@ -16,12 +16,14 @@ from __future__ import annotations
 import hashlib
 import inspect
 import traceback
+import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from synchrofem import catalog, design, synctime
 from synchrofem.errors import InputError
 from synchrofem.progress import Progress
 from synchrofem.store import ResultStore, params_hash
@@ -154,7 +156,7 @@ def results_table(rows: list[dict], results: list[RunResult], responses=None) ->
 # ---- the analytical model as a simulator ------------------------------------------------------
 # Table 4.2 factor columns -> keyword of synchrofem.synctime.evaluate
 ANALYTIC_INPUTS = {"mu": "mu", "Fapp_N": "force_N", "Tapp_s": "ramp_s",
-                   "dOmega_rpm": "delta_omega_rpm", "inertia_kg_m2": "inertia_kgm2",
+                   "dOmega_rpm": "delta_omega_rpm", "inertia_kgm2": "inertia_kgm2",
                    "Td_Nm": "drag_Nm", "half_angle_rad": "half_angle_rad"}
 
 
@@ -166,7 +168,6 @@ def cone_angle_levels(synchronizer: str = "SC-74") -> tuple[tuple[str, float], .
     """Levels of the categorical cone-angle factor of the sensitivity DOE (Table 3.10):
     ``min`` / ``nominal`` / ``max`` = alpha - tol, alpha, alpha + tol (rad), with the catalog's
     ``cone_half_angle`` and ``cone_half_angle_tolerance`` (the thesis gives neither)."""
-    from synchrofem import catalog
 
     syn = catalog.load(synchronizer)
     a, tol = syn.a("cone_half_angle"), syn.a("cone_half_angle_tolerance")
@@ -191,15 +192,12 @@ class AnalyticModel:
 
     @property
     def version(self) -> str:
-        from synchrofem import design, synctime
 
         return _source_version(synctime) + _source_version(design) + \
             params_hash((self.synchronizer, self.angle_levels), 8)
 
     def __call__(self, factors: dict) -> dict:
-        import warnings
 
-        from synchrofem import synctime
 
         kw = {}
         for k, v in factors.items():

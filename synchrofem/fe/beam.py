@@ -80,11 +80,11 @@ def element_matrices(x1, x2, section: Section, mat) -> tuple[np.ndarray, np.ndar
     return T.T @ K @ T, T.T @ M @ T
 
 
-def rigid_inertia(mass_kg: float, inertia_kg_m2) -> np.ndarray:
+def rigid_inertia(mass_kg: float, inertia_kgm2) -> np.ndarray:
     """6x6 lumped mass of a rigid body at its centre of mass (principal axes = global)."""
     require_nonnegative("mass_kg", mass_kg, "kg")
-    inertia = np.broadcast_to(np.asarray(inertia_kg_m2, float), (3,))
-    require_nonnegative("inertia_kg_m2", inertia, "kg m^2")
+    inertia = np.broadcast_to(np.asarray(inertia_kgm2, float), (3,))
+    require_nonnegative("inertia_kgm2", inertia, "kg m^2")
     return np.diag([mass_kg] * 3 + list(inertia))
 
 

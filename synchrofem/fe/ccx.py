@@ -1,4 +1,4 @@
-"""Run CalculiX ``ccx`` on a deck written by :func:`synchrofem.mesh.abaqus.write_inp` and read
+"""Run CalculiX ``ccx`` on a deck written by :func:`synchrofem.fe.inp.write_inp` and read
 its eigenfrequencies (for cross-checks and benchmarks)."""
 
 from __future__ import annotations

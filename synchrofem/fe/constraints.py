@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import cKDTree
 
 from synchrofem.errors import InputError
 
@@ -38,7 +39,6 @@ JOINT_COMPONENTS = {"revolute": (0, 1, 2, 4, 5), "cylindrical": (1, 2, 4, 5),
 @dataclass(frozen=True)
 class Relation:
     """``u[slaves] = G @ u`` with G of shape (len(slaves), n); ``label`` names the origin."""
-
     slaves: np.ndarray
     G: sp.csr_matrix
     label: str
@@ -129,8 +129,6 @@ def _tri_shape(xi, eta, nn: int):
 def tie(slave_xyz, slave_dofs, master_tris, points, dof_of_node, n: int, gap_tol: float,
         label: str = "tie") -> Relation:
     """Bind slave nodes to the nearest point of master triangles (meshio order, 3 or 6 nodes)."""
-    from scipy.spatial import cKDTree
-
     tris = np.asarray(master_tris)
     nn = tris.shape[1]
     c = points[tris[:, :3]]

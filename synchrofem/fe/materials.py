@@ -1,8 +1,10 @@
-"""Materials of Table 3.5 (SI) and the Lamé parameters used by the solid forms."""
+"""Material protocol and the Lamé parameters used by the solid and beam forms (any object
+with ``name``, ``density_kg_m3``, ``youngs_modulus_Pa``, ``poisson_ratio``; the catalog's
+materials of Table 3.5 are one source: :func:`synchrofem.catalog.material`)."""
 
 from __future__ import annotations
 
-from typing import Mapping, Protocol
+from typing import Protocol
 
 from synchrofem.errors import InputError
 
@@ -12,22 +14,6 @@ class MaterialLike(Protocol):
     density_kg_m3: float
     youngs_modulus_Pa: float
     poisson_ratio: float
-
-
-def table() -> Mapping[str, object]:
-    """The catalog's materials (``steel``, ``carbon``, ``molybdenum``, ``sintered brass``)."""
-    from synchrofem.catalog import DATA, _read, parse_materials
-
-    return parse_materials(_read(DATA / "materials.toml"))
-
-
-def material(name: str):
-    """Material by name, case-insensitive (``InputError`` naming the known ones otherwise)."""
-    known = table()
-    for k, v in known.items():
-        if k.lower() == str(name).strip().lower():
-            return v
-    raise InputError("material", f"unknown material {name!r}; known: {sorted(known)}")
 
 
 def lame(mat: MaterialLike) -> tuple[float, float]:

@@ -11,12 +11,15 @@ positions/kinds, participation factors ``Gamma = phi^T M r`` for the six rigid-b
 
 from __future__ import annotations
 
+import io
+import tempfile
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from typing import Mapping
 
+import meshio
 import numpy as np
 
 from synchrofem.fe.eigen import solve_eigen
@@ -80,7 +83,6 @@ class ModalResult:
                 "total_mass_kg": float(self.rigid_body_mass[0, 0])}
 
     def save(self, path) -> Path:
-        import io
 
         buf = io.BytesIO()
         np.savez_compressed(buf, eigenvalues=self.eigenvalues, modes=self.modes,
@@ -134,10 +136,6 @@ def solve_modal(system: System, n_modes: int = 10, *, origin=None, **eigen_kw) -
 
 def write_mode_vtu(path, mesh, solid, result: ModalResult, modes=None) -> Path:
     """Mode shapes of the solid nodes as point data ``mode_<i>_<f>Hz`` of a VTU file."""
-    import tempfile
-
-    import meshio
-
     modes = range(result.modes.shape[1]) if modes is None else modes
     point_data = {}
     used = solid.dof_of_node[:, 0] >= 0

@@ -14,6 +14,7 @@ import math
 import tempfile
 from pathlib import Path
 
+import gmsh
 import meshio
 import numpy as np
 
@@ -22,7 +23,6 @@ from synchrofem.errors import require_positive
 
 @contextlib.contextmanager
 def _gmsh():
-    import gmsh
 
     started = not gmsh.isInitialized()
     if started:

@@ -1,7 +1,7 @@
 """Linear-elastic solid: vector P2 (or P1) tetrahedra on scikit-fem, per-part materials.
 
 :func:`solid_model` turns a :class:`meshio.Mesh` (``tetra10`` or ``tetra`` cells, physical
-tags per part, see :mod:`synchrofem.mesh.abaqus`) into a :class:`SolidModel`: the scikit-fem
+tags per part, see :mod:`synchrofem.fe.groups`) into a :class:`SolidModel`: the scikit-fem
 basis, the map between mesh nodes and global DOFs, and the stiffness ``K`` and consistent mass
 ``M`` (CSR). Quadratic meshes become isoparametric ``MeshTet2`` elements whose mid-edge nodes
 sit where the mesh put them (curved edges stay curved).
@@ -26,17 +26,24 @@ from typing import Mapping
 import meshio
 import numpy as np
 import scipy.sparse as sp
-from skfem import Basis, BilinearForm, ElementTetP1, ElementTetP2, ElementVector, MeshTet1, MeshTet2, asm
+from skfem import (
+    Basis,
+    BilinearForm,
+    ElementTetP1,
+    ElementTetP2,
+    ElementVector,
+    MeshTet1,
+    MeshTet2,
+    asm,
+)
 from skfem.assembly import Dofs
 from skfem.helpers import ddot, div, dot, sym_grad
 
 from synchrofem.errors import InputError
 from synchrofem.fe import heap, tetasm
+from synchrofem.fe.groups import TETRA10_EDGES, part_key, volume_groups
+from synchrofem.fe.inp import read_inp
 from synchrofem.fe.materials import lame
-from synchrofem.mesh.abaqus import part_key, volume_groups
-
-# local mid-edge node k (4..9) of a meshio/VTK tetra10 joins these two corners
-TETRA10_EDGES = np.array([[0, 1], [1, 2], [2, 0], [0, 3], [1, 3], [2, 3]])
 
 
 @BilinearForm
@@ -217,8 +224,6 @@ def load_mesh(path) -> tuple[meshio.Mesh, Mapping]:
     if not path.exists():
         raise InputError("mesh", f"no such file {str(path)!r}")
     if path.suffix.lower() == ".inp":
-        from synchrofem.mesh.abaqus import read_inp
-
         model = read_inp(path)
         return model.mesh, dict(model.materials)
     if path.suffix.lower() not in (".msh", ".vtu", ".vtk", ".xdmf"):

@@ -115,9 +115,9 @@ class SystemBuilder:
             self.blocks.append((np.concatenate([a, b]), k, m))
         return nodes
 
-    def add_inertia(self, dofs6, mass_kg: float, inertia_kg_m2) -> None:
+    def add_inertia(self, dofs6, mass_kg: float, inertia_kgm2) -> None:
         self.blocks.append((np.asarray(dofs6), np.zeros((6, 6)),
-                            beam_mod.rigid_inertia(mass_kg, inertia_kg_m2)))
+                            beam_mod.rigid_inertia(mass_kg, inertia_kgm2)))
 
     # -- constraints (built lazily: n must be final) ------------------------------------------
     def constrain(self, make) -> None:

@@ -15,6 +15,7 @@ import dataclasses
 import json
 import os
 import time
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -24,19 +25,16 @@ import meshio
 import numpy as np
 
 from geometry import DETAILS
-from geometry.assembly import AssemblyParams, build as build_assembly, builder, check_clearances
+from geometry.assembly import AssemblyParams, builder, check_clearances
 from synchrofem import catalog
 from synchrofem.errors import InputError
-from synchrofem.mesh import build as B
-from synchrofem.mesh import params as P
-from synchrofem.mesh.massprops import combine, mass_properties
+from synchrofem.fe.groups import region
+from synchrofem.fe.massprops import combine, mass_properties
+from synchrofem.mesh import build, params
+from synchrofem.mesh.sizes import default_size_m
 from synchrofem.store import atomic_write_json, params_hash
 
 MESH_DIR = Path(os.environ.get("SYNCHROFEM_MESH_DIR", "meshes"))
-
-# default global element size per synchronizer (m); curvature (8 per 2 pi) and the refinement
-# field make it finer on cones, teeth and the small detent balls
-DEFAULT_SIZE_M = {"SC-74": 4.0e-3, "DC-170": 6.0e-3, "TC-100": 4.0e-3}
 
 _TAG_BASE = {3: 1, 2: 1001, 1: 5001, 0: 9001}
 
@@ -63,15 +61,10 @@ class MeshResult:
 
     def region(self, name: str) -> np.ndarray:
         """Cells (tetra10 or triangle6 node indices) of one physical group."""
-        tag, dim = self.mesh.field_data[name]
-        ctype = {3: "tetra10", 2: "triangle6", 1: "line3", 0: "vertex"}[int(dim)]
-        out = [blk.data for blk, phys in zip(self.mesh.cells, self.mesh.cell_data["gmsh:physical"])
-               if blk.type == ctype and np.all(phys == tag)]
-        return np.vstack(out) if out else np.empty((0, 0), int)
+        return region(self.mesh, name)
 
 
 def read(path) -> meshio.Mesh:
-    import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return meshio.read(path)
@@ -81,19 +74,19 @@ def _syn(synchronizer):
     return catalog.load(synchronizer) if isinstance(synchronizer, str) else synchronizer
 
 
-def _check(detail, size_m, syn):
+def _check(detail, size_m, syn, kind):
     if detail not in DETAILS:
         raise InputError("detail", f"must be one of {DETAILS}, got {detail!r}")
-    size = DEFAULT_SIZE_M[syn.name] if size_m is None else float(size_m)
-    return B.check_size(size)
+    size = default_size_m(syn.name, kind) if size_m is None else float(size_m)
+    return build.check_size(size)
 
 
 def _material(syn, key: str) -> str:
     if key.endswith("_ball"):
-        return P.BALL_MATERIAL
+        return params.BALL_MATERIAL
     if key.endswith("_shaft"):
-        return P.SHAFT_MATERIAL
-    return syn.part(P.thesis_key(key)).material
+        return params.SHAFT_MATERIAL
+    return syn.part(params.thesis_key(key)).material
 
 
 def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=None):
@@ -116,7 +109,7 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
         timings[name] = now - clock[0]
         clock[0] = now
 
-    with B.session(label):
+    with build.session(label):
         if clearance_check is not None:
             bad = check_clearances(clearance_check)
             lap("clearance_s")
@@ -132,7 +125,7 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
             except InputError:
                 raise
             except Exception as exc:
-                raise B.MeshError(p.key, f"gmsh geometry failed: {exc}") from None
+                raise build.MeshError(p.key, f"gmsh geometry failed: {exc}") from None
             built = b if built is None else built.merge(b)
         lap("geometry_s")
         names = {}
@@ -144,9 +137,9 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
             pt = gmsh.model.occ.addPoint(*xyz)
             gmsh.model.occ.synchronize()
             gmsh.model.addPhysicalGroup(0, [pt], _TAG_BASE[0] + i, name=name)
-        passes = B.generate(label, size, built.refine)
+        passes = build.generate(label, size, built.refine)
         lap("mesh_s")
-        q = B.quality(label, passes)
+        q = build.quality(label, passes)
         tmp = folder / f".mesh.{os.getpid()}.msh"
         gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
         gmsh.write(str(tmp))
@@ -155,8 +148,8 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
     props = part_mass_properties(mesh, syn, materials)
     for e in props:
         if e["mass_kg"] <= 0 or e["min_detJ"] <= 0:
-            raise B.MeshError(e["name"], "non-positive volume or Jacobian (node order / geometry)")
-    lumped = ({"point:applied_inertia": {"inertia_kg_m2": syn.test.applied_inertia_kg_m2}}
+            raise build.MeshError(e["name"], "non-positive volume or Jacobian (node order / geometry)")
+    lumped = ({"point:applied_inertia": {"inertia_kgm2": syn.test.applied_inertia_kgm2}}
               if "point:applied_inertia" in mesh.field_data else {})
     os.replace(tmp, msh)
     lap("check_write_s")
@@ -172,29 +165,27 @@ def part_mass_properties(mesh: meshio.Mesh, syn, materials: dict) -> list[dict]:
     """One entry per part (detent = strut + ball), about its centre of mass, with Table 3.3."""
     per = {}
     for key, mat in materials.items():
-        tag = mesh.field_data[f"part:{key}"][0]
-        cells = [blk.data for blk, ph in zip(mesh.cells, mesh.cell_data["gmsh:physical"])
-                 if blk.type == "tetra10" and np.all(ph == tag)]
-        if not cells:
-            raise B.MeshError(key, "no tetra10 elements in the part volume (empty mesh)")
-        per[key] = mass_properties(mesh.points, np.vstack(cells), syn.materials[mat].density_kg_m3)
+        cells = region(mesh, f"part:{key}")
+        if not cells.size:
+            raise build.MeshError(key, "no tetra10 elements in the part volume (empty mesh)")
+        per[key] = mass_properties(mesh.points, cells, syn.materials[mat].density_kg_m3)
     out = []
     for key in sorted(k for k in per if not k.endswith("_ball")):
         bodies = [per[key]] + ([per[f"{key}_ball"]] if f"{key}_ball" in per else [])
         mp = combine(bodies) if len(bodies) > 1 else per[key]
         entry = {"name": key, "material": materials[key], **{k: mp[k] for k in
                  ("mass_kg", "Ixx", "Iyy", "Izz", "centre_m", "volume_m3", "min_detJ")}}
-        tk = P.thesis_key(key)
+        tk = params.thesis_key(key)
         try:
             row = syn.part(tk)
         except InputError:
             row = None
         if row is not None:
             entry.update(thesis_part=row.thesis_part, confidence=row.confidence,
-                         thesis_mass_kg=row.mass_kg, thesis_Ixx=row.inertia_kg_m2[0],
-                         thesis_Iyy=row.inertia_kg_m2[1], thesis_Izz=row.inertia_kg_m2[2],
+                         thesis_mass_kg=row.mass_kg, thesis_Ixx=row.inertia_kgm2[0],
+                         thesis_Iyy=row.inertia_kgm2[1], thesis_Izz=row.inertia_kgm2[2],
                          mass_deviation=mp["mass_kg"] / row.mass_kg - 1,
-                         Ixx_deviation=mp["Ixx"] / row.inertia_kg_m2[0] - 1)
+                         Ixx_deviation=mp["Ixx"] / row.inertia_kgm2[0] - 1)
         out.append(entry)
     return out
 
@@ -204,14 +195,14 @@ def part_mesh(synchronizer, part: str, detail: str = "axisym", size_m: float | N
               shaft_model: str = "solid") -> MeshResult:
     """Mesh of one part in its nominal position (x = shaft axis, hub centre at x = 0)."""
     syn = _syn(synchronizer)
-    size = _check(detail, size_m, syn)
+    size = _check(detail, size_m, syn, "part")
     if part in ("input_shaft", "output_shaft"):
         if shaft_model != "solid":
             raise InputError("shaft_model", "part_mesh meshes solid shafts; beam lines come with "
                              "assembly_mesh(..., shafts=CONFIG)")
-        p = P.shaft_params(syn, part, shaft, "solid")
+        p = params.shaft_params(syn, part, shaft, "solid")
     else:
-        p = P.part_params(syn, part, backlash)
+        p = params.part_params(syn, part, backlash)
     return _mesh_params(f"{syn.name}-{p.key}-{detail}", [p], detail, size, syn)
 
 
@@ -220,7 +211,7 @@ def assembly_mesh(synchronizer, state: str = "neutral", backlash: str = "nom",
                   shaft_model: str = "beam") -> MeshResult:
     """All parts in position as separate volumes (tie/contact them on the named surfaces)."""
     syn = _syn(synchronizer)
-    size = _check(detail, size_m, syn)
-    ap: AssemblyParams = P.assembly_params(syn, state, backlash, shafts, shaft_model)
+    size = _check(detail, size_m, syn, "assembly")
+    ap: AssemblyParams = params.assembly_params(syn, state, backlash, shafts, shaft_model)
     return _mesh_params(f"{syn.name}-assembly-{state}-{backlash}-{detail}", list(ap.parts),
                         detail, size, syn, extra=state, clearance_check=ap)

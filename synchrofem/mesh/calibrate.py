@@ -17,8 +17,7 @@ from scipy.optimize import least_squares
 
 from geometry.assembly import builder
 from synchrofem.catalog import Assumption, Synchronizer
-from synchrofem.mesh import build as B
-from synchrofem.mesh import params as P
+from synchrofem.mesh import build, params
 
 # part -> (assumptions solved, their bounds in mm, fit Ixx too?)
 UNKNOWNS = {
@@ -51,13 +50,13 @@ def with_values(syn: Synchronizer, values: dict[str, float]) -> Synchronizer:
 
 def occ_mass_properties(syn: Synchronizer, key: str, detail: str = "axisym") -> dict:
     """Exact (CAD) mass and Ixx of one part (detent: strut + ball)."""
-    p = P.part_params(syn, key)
-    with B.session(f"cal-{key}"):
+    p = params.part_params(syn, key)
+    with build.session(f"cal-{key}"):
         built = builder(p).build(p, detail)
         mass = ixx = 0.0
         for name, vols in built.volumes.items():
             k = name[5:]
-            mat = P.BALL_MATERIAL if k.endswith("_ball") else syn.part(P.thesis_key(k)).material
+            mat = params.BALL_MATERIAL if k.endswith("_ball") else syn.part(params.thesis_key(k)).material
             rho = syn.materials[mat].density_kg_m3
             for v in vols:
                 vol = gmsh.model.occ.getMass(3, v)
@@ -74,7 +73,7 @@ def calibrate(syn: Synchronizer, key: str, details: tuple[str, ...] = ("axisym",
     relative errors of all of them are minimised together (one set of dimensions for the
     axisymmetric and the full-detail model; full detail costs ~1-5 s per evaluation)."""
     names, fit_ixx = UNKNOWNS[key]
-    row = syn.part(P.thesis_key(key))
+    row = syn.part(params.thesis_key(key))
     x0 = np.array([syn.a(n) for n in names])
     n_res = (2 if fit_ixx else 1) * len(details)
 
@@ -85,7 +84,7 @@ def calibrate(syn: Synchronizer, key: str, details: tuple[str, ...] = ("axisym",
                 mp = occ_mass_properties(with_values(syn, dict(zip(names, x))), key, detail)
                 r.append(mp["mass_kg"] / row.mass_kg - 1)
                 if fit_ixx:
-                    r.append(mp["Ixx_axis"] / row.inertia_kg_m2[0] - 1)
+                    r.append(mp["Ixx_axis"] / row.inertia_kgm2[0] - 1)
         except Exception:
             return np.full(n_res, 10.0)
         return np.array(r)

@@ -1,5 +1,5 @@
 """Mesh files: ParaView output (.vtu / .xdmf with part_id and surface_id cell data), the
-CalculiX/Abaqus deck (through the FE engineer's :mod:`synchrofem.mesh.abaqus`) and the
+CalculiX/Abaqus deck (through the FE engineer's :mod:`synchrofem.fe.inp`) and the
 mass-properties JSON."""
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
+from synchrofem.fe.inp import write_inp
 from synchrofem.store import atomic_write_json
 
 
@@ -43,7 +44,6 @@ def write_outputs(result, syn, out: Path, inp: bool = True) -> dict[str, Path]:
     except ImportError:
         paths.pop("xdmf")
     if inp:
-        from synchrofem.mesh.abaqus import write_inp
         mats = {k: syn.materials[m] for k, m in result.materials.items()}
         paths["inp"] = write_inp(out / "mesh.inp", result.mesh, mats, frequency_modes=10,
                                  heading=f"synchrofem {syn.name}")

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from geometry.assembly import AssemblyParams
 from geometry.clutch_body import ClutchBodyParams
 from geometry.detent import DetentParams
 from geometry.hub import HubParams
@@ -47,7 +48,6 @@ def _need(part: str, name: str, ok: bool, msg: str):
 @dataclass(frozen=True)
 class Layout:
     """Derived radii and axial positions shared by the parts of one synchronizer (SI)."""
-
     n_teeth: int
     chamfer: float
     r_st: float
@@ -331,7 +331,6 @@ def assembly_params(syn: Synchronizer, state: str = "neutral", backlash: str = "
     by cone_axial_gap (ring k moved by -(n_cones - k + 1) gaps). Engaged: cones in contact,
     sleeve shifted onto the dog teeth (dog_engagement_ratio), detent balls pressed down out of
     the groove."""
-    from geometry.assembly import AssemblyParams
 
     if state not in STATES:
         raise InputError("state", f"must be one of {STATES}, got {state!r}")

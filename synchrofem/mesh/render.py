@@ -5,13 +5,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import meshio
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
+from synchrofem.plotting import plt
 from synchrofem.store import atomic_savefig  # noqa: E402
 
 
@@ -35,7 +33,6 @@ def boundary_triangles(mesh):
 
 def part_submesh(mesh, keys):
     """The tetra10 cells of the volumes ``part:<key>`` (keys) with only their nodes."""
-    import meshio
     tags = {int(mesh.field_data[f"part:{k}"][0]) for k in keys if f"part:{k}" in mesh.field_data}
     cells = [blk.data for blk, ph in zip(mesh.cells, mesh.cell_data["gmsh:physical"])
              if blk.type == "tetra10" and int(ph[0]) in tags]

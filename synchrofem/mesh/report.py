@@ -8,15 +8,18 @@ import io
 from pathlib import Path
 
 from synchrofem import catalog
+from synchrofem.mesh import assembly_mesh
+from synchrofem.mesh.params import part_keys
+from synchrofem.mesh.render import part_submesh
+from synchrofem.mesh.render import render as draw
 from synchrofem.store import atomic_write_text
 
 FIELDS = ("synchronizer", "name", "thesis_part", "material", "confidence", "mass_kg",
-          "thesis_mass_kg", "mass_dev_pct", "Ixx_kg_m2", "thesis_Ixx_kg_m2", "Ixx_dev_pct",
-          "Iyy_kg_m2", "thesis_Iyy_kg_m2", "Iyy_dev_pct")
+          "thesis_mass_kg", "mass_dev_pct", "Ixx_kgm2", "thesis_Ixx_kgm2", "Ixx_dev_pct",
+          "Iyy_kgm2", "thesis_Iyy_kgm2", "Iyy_dev_pct")
 
 
 def rows(detail: str = "axisym"):
-    from synchrofem.mesh import assembly_mesh
     out = []
     for name in catalog.names():
         res = assembly_mesh(name, "neutral", "nom", detail)
@@ -24,9 +27,9 @@ def rows(detail: str = "axisym"):
             out.append({"synchronizer": name, "name": e["name"], "thesis_part": e["thesis_part"],
                         "material": e["material"], "confidence": e["confidence"],
                         "mass_kg": e["mass_kg"], "thesis_mass_kg": e["thesis_mass_kg"],
-                        "mass_dev_pct": 100 * e["mass_deviation"], "Ixx_kg_m2": e["Ixx"],
-                        "thesis_Ixx_kg_m2": e["thesis_Ixx"], "Ixx_dev_pct": 100 * e["Ixx_deviation"],
-                        "Iyy_kg_m2": e["Iyy"], "thesis_Iyy_kg_m2": e["thesis_Iyy"],
+                        "mass_dev_pct": 100 * e["mass_deviation"], "Ixx_kgm2": e["Ixx"],
+                        "thesis_Ixx_kgm2": e["thesis_Ixx"], "Ixx_dev_pct": 100 * e["Ixx_deviation"],
+                        "Iyy_kgm2": e["Iyy"], "thesis_Iyy_kgm2": e["thesis_Iyy"],
                         "Iyy_dev_pct": 100 * (e["Iyy"] / e["thesis_Iyy"] - 1)})
     return out
 
@@ -37,8 +40,8 @@ def markdown(rs) -> str:
     for r in rs:
         lines.append(f"| {r['synchronizer']} | {r['name']} | {r['material']} | {r['confidence']} | "
                      f"{r['mass_kg']:.4g} ({r['thesis_mass_kg']:.4g}) | {r['mass_dev_pct']:+.1f} | "
-                     f"{r['Ixx_kg_m2'] * 1e3:.4g} ({r['thesis_Ixx_kg_m2'] * 1e3:.4g}) | {r['Ixx_dev_pct']:+.1f} | "
-                     f"{r['Iyy_kg_m2'] * 1e3:.4g} ({r['thesis_Iyy_kg_m2'] * 1e3:.4g}) | {r['Iyy_dev_pct']:+.1f} |")
+                     f"{r['Ixx_kgm2'] * 1e3:.4g} ({r['thesis_Ixx_kgm2'] * 1e3:.4g}) | {r['Ixx_dev_pct']:+.1f} | "
+                     f"{r['Iyy_kgm2'] * 1e3:.4g} ({r['thesis_Iyy_kgm2'] * 1e3:.4g}) | {r['Iyy_dev_pct']:+.1f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -59,9 +62,6 @@ def write_report(out: Path, detail: str = "axisym", render: bool = True) -> list
 def renders(out: Path, detail: str = "axisym") -> list[Path]:
     """Half-section of each assembly (neutral, engaged) and every part, cut out of the
     neutral assembly mesh (the same cached mesh as the table: nothing is meshed twice)."""
-    from synchrofem.mesh import assembly_mesh
-    from synchrofem.mesh.params import part_keys
-    from synchrofem.mesh.render import part_submesh, render as draw
     paths = []
     for name in catalog.names():
         for state in ("neutral", "engaged"):

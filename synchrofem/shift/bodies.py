@@ -43,9 +43,9 @@ class ShiftParameters:
     # rotation
     input_speed_rad_s: float
     delta_omega_rad_s: float       # initial slip: output speed - input speed
-    applied_inertia_kg_m2: float
-    clutch_body_inertia_kg_m2: float
-    ring_inertia_kg_m2: float
+    applied_inertia_kgm2: float
+    clutch_body_inertia_kgm2: float
+    ring_inertia_kgm2: float
     drag_Nm: float                 # > 0 opposes synchronization (as synchrofem.synctime)
     # axial masses
     sleeve_mass_kg: float
@@ -84,9 +84,9 @@ class ShiftParameters:
 
     # -- derived ---------------------------------------------------------------------------
     @property
-    def output_inertia_kg_m2(self) -> float:
+    def output_inertia_kgm2(self) -> float:
         """Inertia synchronized by the cone: applied inertia + clutch body ring."""
-        return self.applied_inertia_kg_m2 + self.clutch_body_inertia_kg_m2
+        return self.applied_inertia_kgm2 + self.clutch_body_inertia_kgm2
 
     @property
     def ring_seat_travel_m(self) -> float:
@@ -113,7 +113,7 @@ def validate(p: ShiftParameters) -> ShiftParameters:
         raise InputError("initial_force_N", f"must be <= force_N ({p.force_N:g} N), "
                          f"got {p.initial_force_N:g}")
     require_nonnegative("ramp_s", p.ramp_s, "s")
-    require_positive("inertia_kgm2", p.applied_inertia_kg_m2, "kg*m^2")
+    require_positive("inertia_kgm2", p.applied_inertia_kgm2, "kg*m^2")
     require_positive("delta_omega_rpm", p.delta_omega_rad_s)
     require_range("half_angle_rad", p.half_angle_rad, 0.0, math.pi / 2, "rad", low_open=True,
                   high_open=True)
@@ -177,9 +177,9 @@ def from_catalog(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=N
         ramp_s=float(pick(ramp_s, tc.ramp_time_s)),
         input_speed_rad_s=tc.input_speed_rpm * RPM_TO_RAD_S,
         delta_omega_rad_s=float(pick(delta_omega_rpm, tc.delta_omega_rpm)) * RPM_TO_RAD_S,
-        applied_inertia_kg_m2=float(pick(inertia_kgm2, tc.applied_inertia_kg_m2)),
-        clutch_body_inertia_kg_m2=syn.part("clutch_body").inertia_kg_m2[0],
-        ring_inertia_kg_m2=sum(q.inertia_kg_m2[0] * q.count for q in rings),
+        applied_inertia_kgm2=float(pick(inertia_kgm2, tc.applied_inertia_kgm2)),
+        clutch_body_inertia_kgm2=syn.part("clutch_body").inertia_kgm2[0],
+        ring_inertia_kgm2=sum(q.inertia_kgm2[0] * q.count for q in rings),
         drag_Nm=float(pick(drag_Nm, a("drag_torque"))),
         sleeve_mass_kg=syn.part("sleeve").mass_kg,
         struts_mass_kg=syn.part("detent").mass_kg * syn.n_strut_detents,

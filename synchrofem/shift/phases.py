@@ -124,7 +124,7 @@ class Axial:
     squeeze_N: float = 0.0
     chamfer_normal_N: float = 0.0
     chamfer_torque_Nm: float = 0.0  # torque of the chamfer on the output side
-    inertia_kg_m2: float = 0.0      # rotating output inertia in this mode
+    inertia_kgm2: float = 0.0      # rotating output inertia in this mode
 
 
 def _early_axial(t, y, mode: Mode, p: ShiftParameters) -> Axial:
@@ -152,7 +152,7 @@ def _early_axial(t, y, mode: Mode, p: ShiftParameters) -> Axial:
         if mode.detent == "locked" and SLEEVE in g and not mode.blocked:
             lock = f[SLEEVE] - m[SLEEVE] * a
     return Axial(tuple(acc), F, ring_force_N=ring_force, lock_force_N=lock, detent_N=fd,
-                 squeeze_N=sq, inertia_kg_m2=p.output_inertia_kg_m2)
+                 squeeze_N=sq, inertia_kgm2=p.output_inertia_kgm2)
 
 
 def _index_direction(mode: Mode, p: ShiftParameters) -> int:
@@ -163,7 +163,7 @@ def _index_direction(mode: Mode, p: ShiftParameters) -> int:
 def late_inertia(mode: Mode, p: ShiftParameters) -> float:
     """Output inertia in phases 4-5: the ring(s) stick to the cone until the sleeve passes."""
     ring = mode.chamfer in ("ring", "ring_free")
-    return p.output_inertia_kg_m2 + (p.ring_inertia_kg_m2 if ring else 0.0)
+    return p.output_inertia_kgm2 + (p.ring_inertia_kgm2 if ring else 0.0)
 
 
 def _late_axial(t, y, mode: Mode, p: ShiftParameters) -> Axial:
@@ -187,7 +187,7 @@ def _late_axial(t, y, mode: Mode, p: ShiftParameters) -> Axial:
         if y[VS] <= 0.0 and a < 0.0:
             a = 0.0
     return Axial((a, 0.0, 0.0), F, detent_N=fd, chamfer_normal_N=N, chamfer_torque_Nm=Tch,
-                 inertia_kg_m2=J)
+                 inertia_kgm2=J)
 
 
 def axial(t, y, mode: Mode, p: ShiftParameters) -> Axial:
@@ -219,12 +219,12 @@ def rhs(t, y, mode: Mode, p: ShiftParameters) -> list[float]:
             _, _, k = fz.chamfer_factors(p)
             dw = _index_direction(mode, p) * k * ax.acc[SLEEVE]
         else:
-            dw = p.drag_Nm / ax.inertia_kg_m2
+            dw = p.drag_Nm / ax.inertia_kgm2
         dy[WD] = p.drag_Nm * w if mode.chamfer != "engaged" else 0.0
         dy[WC] = ax.chamfer_torque_Nm * w
     elif mode.slipping:
         tc = cone_torque(t, y, mode, p, ax)
-        dw = (p.drag_Nm - tc) / p.output_inertia_kg_m2
+        dw = (p.drag_Nm - tc) / p.output_inertia_kgm2
         dy[EF] = tc * w
         dy[WD] = p.drag_Nm * w
     else:
@@ -385,13 +385,13 @@ def transition(name: str, t: float, y, mode: Mode, p: ShiftParameters) -> Jump:
     elif name in ("ring_separation", "dog_separation"):
         return Jump(replace(mode, chamfer=mode.chamfer + "_free"), y)
     elif name == "ring_passed":
-        loss = 0.5 * p.ring_inertia_kg_m2 * y[W] ** 2  # the ring leaves the output side
+        loss = 0.5 * p.ring_inertia_kgm2 * y[W] ** 2  # the ring leaves the output side
         return Jump(replace(mode, chamfer="passed", cone="released", x_ref=y[XS]), y,
                     rotary_loss_J=loss)
     elif name == "dog_contact":
         return _enter_late(y, replace(mode, chamfer="dog", x_ref=y[XS]), p)
     elif name == "dog_passed":
-        loss = 0.5 * p.output_inertia_kg_m2 * y[W] ** 2  # flank impact locks the output
+        loss = 0.5 * p.output_inertia_kgm2 * y[W] ** 2  # flank impact locks the output
         y[W] = 0.0
         return Jump(replace(mode, chamfer="engaged", x_ref=y[XS]), y, rotary_loss_J=loss)
     elif name == "end_stop":

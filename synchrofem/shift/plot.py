@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from synchrofem.plotting import plt
 from synchrofem.store import atomic_savefig
 from synchrofem.units import rad_s_to_rpm
 
@@ -48,10 +49,7 @@ def draw_speeds(ax, s: dict, title: str = "", reference_s: dict | None = None):
 
 
 def figure(series: dict, title: str, reference_s: dict | None = None):
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     fig, (a0, a1) = plt.subplots(2, 1, figsize=(7, 6), sharex=True,
                                  gridspec_kw={"height_ratios": [2, 1]})
@@ -75,7 +73,6 @@ def figure(series: dict, title: str, reference_s: dict | None = None):
 
 def save_figure(series: dict, path: str | Path, title: str,
                 reference_s: dict | None = None) -> Path:
-    import matplotlib.pyplot as plt
 
     fig = figure(series, title, reference_s)
     atomic_savefig(fig, path, dpi=120)

@@ -108,8 +108,8 @@ class ShiftResult:
         p = self.params
         y = self.final_state
         J_end = ph.late_inertia(self.segments[-1].mode, p) if self.segments[-1].mode.late \
-            else p.output_inertia_kg_m2
-        ke0 = 0.5 * p.output_inertia_kg_m2 * p.delta_omega_rad_s ** 2
+            else p.output_inertia_kgm2
+        ke0 = 0.5 * p.output_inertia_kgm2 * p.delta_omega_rad_s ** 2
         ke1 = 0.5 * J_end * y[ph.W] ** 2
         rhs = -y[ph.EF] + y[ph.WD] + y[ph.WC] - self.rotary_impact_loss_J
         return {"kinetic_energy_change_J": ke1 - ke0, "work_sum_J": rhs,
@@ -133,8 +133,8 @@ class ShiftResult:
             "end_time_s": float(self.segments[-1].t[-1]),
             "inputs": {"mu": p.mu, "force_N": p.force_N, "ramp_s": p.ramp_s,
                        "initial_force_N": p.initial_force_N,
-                       "inertia_kgm2": p.applied_inertia_kg_m2,
-                       "output_inertia_kgm2": p.output_inertia_kg_m2,
+                       "inertia_kgm2": p.applied_inertia_kgm2,
+                       "output_inertia_kgm2": p.output_inertia_kgm2,
                        "delta_omega_rpm": p.delta_omega_rad_s * 30.0 / math.pi,
                        "drag_Nm": p.drag_Nm, "half_angle_deg": math.degrees(p.half_angle_rad),
                        "stribeck": p.stribeck, "oil_film": p.oil_film, "detent": p.detent},
@@ -182,7 +182,7 @@ def _sample(t, y, mode: ph.Mode, p: ShiftParameters) -> dict:
 
 
 def _atol(p: ShiftParameters) -> np.ndarray:
-    e = max(0.5 * p.output_inertia_kg_m2 * p.delta_omega_rad_s ** 2, 1.0)
+    e = max(0.5 * p.output_inertia_kgm2 * p.delta_omega_rad_s ** 2, 1.0)
     return np.array([1e-11, 1e-8, 1e-11, 1e-8, 1e-11, 1e-8, 1e-9, 1e-9 * p.delta_omega_rad_s
                      + 1e-12, 1e-9 * e, 1e-9 * e, 1e-9 * e])
 

@@ -12,6 +12,7 @@ find the right module for every results folder.
 from __future__ import annotations
 
 import importlib
+import json
 import tomllib
 from pathlib import Path
 
@@ -55,7 +56,6 @@ def run_study(path: str | Path, results_root: str | Path = RESULTS_ROOT,
 
 
 def make_figures(results_root: str | Path = RESULTS_ROOT) -> list[Path]:
-    import json
 
     made: list[Path] = []
     for meta in sorted(Path(results_root).glob("*/study.json")):

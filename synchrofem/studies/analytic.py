@@ -16,11 +16,15 @@ import numpy as np
 
 from synchrofem import reference
 from synchrofem.identify import identify_cone_angle
-from synchrofem.store import (atomic_savefig, atomic_write_json, atomic_write_text, csv_text,
-                              read_csv)
+from synchrofem.plotting import plt
+from synchrofem.store import (
+    atomic_savefig,
+    atomic_write_json,
+    atomic_write_text,
+    csv_text,
+    read_csv,
+)
 from synchrofem.synctime import evaluate
-
-
 
 
 def conditions_rows(names: list[str]) -> list[list]:
@@ -87,10 +91,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
 
 
 def figures(outdir: Path) -> list[Path]:
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     made = []
     parity = read_csv(outdir / "table_4_2_parity.csv")

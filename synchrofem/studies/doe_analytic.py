@@ -22,10 +22,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from synchrofem import reference
 from synchrofem.doe.analysis import analyze
 from synchrofem.doe.coding import factors_from_catalog
 from synchrofem.doe.designs import thesis_design
 from synchrofem.doe.desirability import optimize_desirability, parse_goal
+from synchrofem.doe.plots import draw_plots
 from synchrofem.doe.report import write_report
 from synchrofem.doe.runner import AnalyticModel, cone_angle_levels, results_table, run_design
 from synchrofem.doe.table import write_table
@@ -163,7 +165,6 @@ def _stats_rows(label: str, responses: dict) -> list[str]:
 
 
 def _thesis_rows() -> list[str]:
-    from synchrofem import reference
 
     out = []
     names = {"Ts": "Ts_s", "Cp": "Cp_MPa", "ALLFD": "ALLFD_J"}
@@ -234,7 +235,6 @@ def saved_analyses(summary: dict) -> list[tuple[str, str]]:
 
 
 def figures(outdir: Path) -> list[Path]:
-    from synchrofem.doe.plots import draw_plots
 
     outdir = Path(outdir)
     summ = outdir / "summary.json"

@@ -16,26 +16,44 @@ Mode counts: ``modes`` flexible modes are solved beyond the rigid modes the case
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import multiprocessing
 from pathlib import Path
 
+import meshio
 import numpy as np
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from synchrofem import catalog
+from synchrofem import mesh as meshes
+from synchrofem.assembly import build_system, case_model
+from synchrofem.catalog import material
 from synchrofem.errors import InputError
+from synchrofem.fe import shapes
+from synchrofem.fe.modal import solve_modal, write_mode_vtu
+from synchrofem.fe.singular import check_mechanism
+from synchrofem.fe.solid import solid_model
+from synchrofem.fe.system import free_system
+from synchrofem.mesh import params as mesh_params
+from synchrofem.mesh.build import MeshError
+from synchrofem.mesh.render import equal_axes, outer_faces
+from synchrofem.plotting import plt
 from synchrofem.progress import Progress
-from synchrofem.store import ResultStore, atomic_savefig, atomic_write_csv, atomic_write_json, \
-    atomic_write_text, params_hash
+from synchrofem.store import (
+    ResultStore,
+    atomic_savefig,
+    atomic_write_csv,
+    atomic_write_json,
+    atomic_write_text,
+    params_hash,
+)
 
 
 # ---------------------------------------------------------------------------------------------
 # cases
 # ---------------------------------------------------------------------------------------------
 def _ring_case(cfg, h_mm):
-    from synchrofem.fe import shapes
-    from synchrofem.fe.materials import material
-    from synchrofem.fe.modal import solve_modal
-    from synchrofem.fe.solid import solid_model
-    from synchrofem.fe.system import free_system
 
     R, t, b = (v * 1e-3 for v in cfg["verification"]["ring"])
     steel = material("steel")
@@ -51,10 +69,6 @@ def _ring_case(cfg, h_mm):
 
 def _solve(model, syn, n_flexible, shafts=None, coupling="rigid"):
     """(system, result, free motion names or the mechanism error)."""
-    from synchrofem.fe.assembly import build_system
-    from synchrofem.fe.modal import solve_modal
-    from synchrofem.fe.singular import check_mechanism
-
     case = build_system(syn, model, shafts, coupling)
     system, allowed = case.system, case.allowed
     r = solve_modal(system, allowed + n_flexible)
@@ -66,7 +80,6 @@ def _solve(model, syn, n_flexible, shafts=None, coupling="rigid"):
 
 
 def _summary(model, r, allowed, free, error) -> dict:
-    from synchrofem.fe.assembly import tie_rigid_residual
 
     s = r.summary()
     flex = r.flexible_hz
@@ -75,18 +88,16 @@ def _summary(model, r, allowed, free, error) -> dict:
             "residual_max": float(np.max(r.backward_errors)),
             "timings_s": {**model.solid.timings_s, **s["timings_s"]},
             "ties": model.info["ties"], "tie_mass_change": model.tie_mass_change,
-            "tie_rigid_residual": tie_rigid_residual(model), "nodes": model.info["nodes"],
+            "tie_rigid_residual": model.tie_rigid_residual, "nodes": model.info["nodes"],
             "mesh_quality": model.info.get("mesh_quality")}
 
 
 class _Models:
     """The last meshed/tied/assembled case model, reused while consecutive cases share it."""
-
     def __init__(self):
         self.key, self.model = None, None
 
     def get(self, syn, **kw):
-        from synchrofem.fe.assembly import case_model
 
         key = (syn.name, tuple(sorted(kw.items())))
         if key != self.key:
@@ -97,21 +108,19 @@ class _Models:
 
 
 def _mesh_job(name, part, state, size):
-    from synchrofem import mesh as gm
 
     if part is not None:
-        gm.part_mesh(name, part, size_m=size)
+        meshes.part_mesh(name, part, size_m=size)
     else:
-        gm.assembly_mesh(name, state, size_m=size)
+        meshes.assembly_mesh(name, state, size_m=size)
 
 
 def premesh(name, part, state, size) -> str | None:
     """Make (or find) the cached mesh in a forked child: gmsh aborts the whole process on
     some high-order optimisation failures (C++ ``std::runtime_error``), which must not kill
     the study. Returns None when the mesh exists, else why not."""
-    import multiprocessing as mp
 
-    ctx = mp.get_context("fork")
+    ctx = multiprocessing.get_context("fork")
     p = ctx.Process(target=_mesh_job, args=(name, part, state, size))
     p.start()
     p.join()
@@ -121,9 +130,6 @@ def premesh(name, part, state, size) -> str | None:
 
 
 def _syn_case(outdir, key, kind, params, n_flexible, models):
-    from synchrofem import catalog
-    from synchrofem.fe.modal import write_mode_vtu
-    from synchrofem.mesh.build import MeshError
 
     syn = catalog.load(params["name"])
     size = params["size_mm"] * 1e-3
@@ -148,8 +154,6 @@ def _syn_case(outdir, key, kind, params, n_flexible, models):
 
 def cases(config) -> list[tuple[str, dict]]:
     """(kind, params) in run order; cases sharing a mesh are consecutive."""
-    from synchrofem import catalog
-
     out = [("ring", {"size_mm": h}) for h in config["verification"]["ring_sizes_mm"]]
     for name in config["synchronizers"]:
         syn = catalog.load(name)
@@ -171,17 +175,14 @@ def cases(config) -> list[tuple[str, dict]]:
 def geometry_params(kind, params):
     """The geometry parameters a case's mesh is made from (so that a changed geometry or
     assumption recomputes the case; the mesh cache is keyed the same way)."""
-    import dataclasses
 
-    from synchrofem import catalog
-    from synchrofem.mesh import params as P
 
     if kind == "ring":
         return None
     syn = catalog.load(params["name"])
     if kind == "part":
-        return dataclasses.asdict(P.part_params(syn, params["part"]))
-    return dataclasses.asdict(P.assembly_params(syn, params["state"]))
+        return dataclasses.asdict(mesh_params.part_params(syn, params["part"]))
+    return dataclasses.asdict(mesh_params.assembly_params(syn, params["state"]))
 
 
 def case_key(kind, params, n_flexible) -> str:
@@ -349,11 +350,7 @@ def markdown(rs, comp) -> str:
 def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int = 10) -> Path:
     """Grid of deformed outer surfaces (front half, z >= 0), coloured by |u| (Fig. 4.4): the
     ``max_modes`` modes after the first ``skip`` (the rigid ones)."""
-    import matplotlib.pyplot as plt
-    import meshio
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from synchrofem.mesh.render import equal_axes, outer_faces
 
     m = meshio.read(vtu)
     cells = np.vstack([c.data for c in m.cells if c.type == "tetra10"])
@@ -390,10 +387,7 @@ def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int
 
 
 def figures(outdir: Path) -> list[Path]:
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     outdir = Path(outdir)
     rs = _load_cases(outdir)

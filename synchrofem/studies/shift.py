@@ -14,9 +14,17 @@ from pathlib import Path
 
 from synchrofem import reference
 from synchrofem.errors import InputError
+from synchrofem.plotting import plt
 from synchrofem.progress import Progress
 from synchrofem.shift import from_catalog, simulate
-from synchrofem.store import atomic_write_json, atomic_write_text, csv_text, params_hash
+from synchrofem.shift.plot import draw_speeds, read_series, save_figure
+from synchrofem.store import (
+    atomic_savefig,
+    atomic_write_json,
+    atomic_write_text,
+    csv_text,
+    params_hash,
+)
 from synchrofem.synctime import evaluate
 
 VARIANTS = {"coulomb": False, "stribeck": True}
@@ -85,13 +93,8 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
 
 
 def figures(outdir: Path) -> list[Path]:
-    import matplotlib
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
-    from synchrofem.shift.plot import draw_speeds, read_series
-    from synchrofem.store import atomic_savefig
 
     summary = json.loads((outdir / "summary.json").read_text())
     names = sorted({k.split()[0] for k in summary["sync_time_s"]},
@@ -112,7 +115,6 @@ def figures(outdir: Path) -> list[Path]:
     made.append(atomic_savefig(fig, outdir / "fig_4_27_shift.png", dpi=110))
     plt.close(fig)
     for n in names:
-        from synchrofem.shift.plot import save_figure
 
         s = read_series(outdir / "runs" / f"{n}_coulomb.csv")
         made.append(save_figure(s, outdir / f"shift_{n}.png",

@@ -1,6 +1,6 @@
-"""Mass properties of a tetra10 mesh by isoparametric quadrature (meshio/VTK node order:
-vertices 0-3, then mid-edge nodes of (0,1) (1,2) (2,0) (0,3) (1,3) (2,3)). Using the
-quadratic map, the result checks the node order: a wrong order gives wrong volumes."""
+"""Mass properties of a tetra10 mesh by isoparametric quadrature (meshio/VTK node order, the
+shape functions of scikit-fem's ``ElementTetP2``: :func:`synchrofem.fe.groups.p2_basis`). Using
+the quadratic map, the result checks the node order: a wrong order gives wrong volumes."""
 
 from __future__ import annotations
 
@@ -8,28 +8,13 @@ import numpy as np
 from skfem.quadrature import get_quadrature
 from skfem.refdom import RefTet
 
-EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3))
-
-
-def _shape(xi):
-    """Shape functions (10, q) and derivatives (10, 3, q) at reference points xi (3, q)."""
-    L = np.vstack([1 - xi.sum(0), xi])           # (4, q)
-    dL = np.array([[-1, -1, -1], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)  # (4, 3)
-    N = np.empty((10, xi.shape[1]))
-    dN = np.empty((10, 3, xi.shape[1]))
-    for i in range(4):
-        N[i] = L[i] * (2 * L[i] - 1)
-        dN[i] = (4 * L[i] - 1)[None, :] * dL[i][:, None]
-    for k, (a, b) in enumerate(EDGES):
-        N[4 + k] = 4 * L[a] * L[b]
-        dN[4 + k] = 4 * (L[a][None, :] * dL[b][:, None] + L[b][None, :] * dL[a][:, None])
-    return N, dN
+from synchrofem.fe.groups import p2_basis
 
 
 def integrate(points: np.ndarray, cells: np.ndarray, order: int = 4):
     """Per-element volume and the integrals of x_i and x_i x_j (each (n_el, ...))."""
     X, W = get_quadrature(RefTet, order)
-    N, dN = _shape(X)
+    N, dN = p2_basis("tetra10", X)
     xe = points[cells]                                  # (e, 10, 3)
     J = np.einsum("eai,adq->eqid", xe, dN)              # (e, q, 3, 3)
     det = np.linalg.det(J)                              # (e, q)

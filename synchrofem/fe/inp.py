@@ -8,7 +8,7 @@ Writer::
 * ``mesh`` is a :class:`meshio.Mesh` in metres with ``tetra10`` (or ``tetra``) volume cells and
   optional ``triangle6``/``triangle`` surface cells, physical tags in
   ``cell_data["gmsh:physical"]`` and ``field_data = {name: [tag, dim]}`` (the convention of
-  :func:`synchrofem.mesh.assembly_mesh`): volumes named ``part:<key>``, surfaces
+  the mesh module (:mod:`synchrofem.fe.groups`)): volumes named ``part:<key>``, surfaces
   ``surf:<part>:<what>``. Without physical tags every volume cell is one part ``part:solid``.
 * ``materials`` maps a part key (``"hub"``, or the full volume name ``"part:hub"``) to a
   material with ``name``, ``density_kg_m3``, ``youngs_modulus_Pa``, ``poisson_ratio`` (e.g.
@@ -43,12 +43,12 @@ import meshio
 import numpy as np
 
 from synchrofem.errors import InputError
+from synchrofem.fe.groups import part_key, surface_groups, volume_groups
 from synchrofem.store import atomic_write_text
 
 # meshio cell type -> (Abaqus element type, faces as local corner triples S1..S4)
-_VOLUME_TYPES = {"tetra10": "C3D10", "tetra": "C3D4"}
-_ABAQUS_TO_MESHIO = {v: k for k, v in _VOLUME_TYPES.items()}
-_SURFACE_TYPES = ("triangle6", "triangle")
+_ELEMENT_TYPES = {"tetra10": "C3D10", "tetra": "C3D4"}
+_ABAQUS_TO_MESHIO = {v: k for k, v in _ELEMENT_TYPES.items()}
 # Abaqus face numbering of tetrahedra (1-based corners): S1=1-2-3, S2=1-4-2, S3=2-4-3, S4=3-4-1
 _TET_FACES = np.array([[0, 1, 2], [0, 3, 1], [1, 3, 2], [2, 3, 0]])
 
@@ -86,10 +86,6 @@ def abaqus_name(name: str) -> str:
     return s
 
 
-def part_key(volume_name: str, prefix: str = "part:") -> str:
-    return volume_name[len(prefix):] if volume_name.startswith(prefix) else volume_name
-
-
 def _material_for(materials: Mapping, key: str, vol_name: str):
     for k in (key, vol_name):
         if k in materials and materials[k] is not None:
@@ -108,44 +104,6 @@ def _num(v: float) -> str:
 def _lines(values, per_line: int = 16) -> list[str]:
     vals = [str(int(v)) for v in values]
     return [", ".join(vals[i:i + per_line]) for i in range(0, len(vals), per_line)]
-
-
-def volume_groups(mesh: meshio.Mesh, part_prefix: str = "part:"):
-    """[(volume name, meshio cell type, connectivity (n, k))] for every tagged volume."""
-    tags = mesh.cell_data.get("gmsh:physical")
-    names_by_tag = {int(v[0]): k for k, v in (mesh.field_data or {}).items() if int(v[1]) == 3}
-    groups: dict[tuple[str, str], list[np.ndarray]] = {}
-    for i, block in enumerate(mesh.cells):
-        if block.type not in _VOLUME_TYPES:
-            continue
-        data = np.asarray(block.data)
-        if tags is None:
-            groups.setdefault((f"{part_prefix}solid", block.type), []).append(data)
-            continue
-        t = np.asarray(tags[i]).astype(int)
-        for tag in np.unique(t):
-            name = names_by_tag.get(int(tag), f"{part_prefix}volume{int(tag)}")
-            groups.setdefault((name, block.type), []).append(data[t == tag])
-    if not groups:
-        raise InputError("mesh", "has no tetra or tetra10 volume cells")
-    return [(name, ctype, np.vstack(parts)) for (name, ctype), parts in groups.items()]
-
-
-def surface_groups(mesh: meshio.Mesh):
-    """[(surface name, connectivity of its triangles (n, 3 or 6))] for named surfaces."""
-    tags = mesh.cell_data.get("gmsh:physical")
-    if tags is None:
-        return []
-    names_by_tag = {int(v[0]): k for k, v in (mesh.field_data or {}).items() if int(v[1]) == 2}
-    out: dict[str, list[np.ndarray]] = {}
-    for i, block in enumerate(mesh.cells):
-        if block.type not in _SURFACE_TYPES:
-            continue
-        t = np.asarray(tags[i]).astype(int)
-        for tag in np.unique(t):
-            if int(tag) in names_by_tag:
-                out.setdefault(names_by_tag[int(tag)], []).append(np.asarray(block.data)[t == tag])
-    return [(k, np.vstack(v)) for k, v in out.items()]
 
 
 def _face_lookup(conn: np.ndarray, first_id: int):
@@ -187,7 +145,7 @@ def write_inp(path, mesh: meshio.Mesh, materials: Mapping, *, frequency_modes: i
         mat = _material_for(materials, key, name)
         used_materials[mat.name] = mat
         es = abaqus_name(name)
-        out.append(f"*ELEMENT, TYPE={_VOLUME_TYPES[ctype]}, ELSET={es}")
+        out.append(f"*ELEMENT, TYPE={_ELEMENT_TYPES[ctype]}, ELSET={es}")
         out += [f"{eid + e}, " + ", ".join(str(int(n) + 1) for n in row)
                 for e, row in enumerate(conn)]
         faces.update(_face_lookup(conn[:, :4], eid))

@@ -1,0 +1,35 @@
+"""Default global element sizes (m), the one table every mesh, case and command line uses.
+
+* ``part``: a part on its own (the convergence study refines from there);
+* ``assembly``: the coarsest size at which the neutral and the engaged assembly of the
+  synchronizer pass the geometry's quality threshold in both details (min SICN 0.05; SC-74
+  fails at 8 mm), 150k / 245k / 150k DOF in the axisymmetric detail (docs/modal.md).
+
+Curvature (8 elements per 2 pi) and the refinement field make the mesh finer on cones, teeth
+and the detent balls.
+"""
+
+from __future__ import annotations
+
+from synchrofem.errors import InputError
+
+DEFAULT_SIZE_M = {
+    "SC-74": {"part": 4.0e-3, "assembly": 6.0e-3},
+    "DC-170": {"part": 6.0e-3, "assembly": 8.0e-3},
+    "TC-100": {"part": 4.0e-3, "assembly": 8.0e-3},
+}
+
+
+def default_size_m(synchronizer: str, kind: str = "part") -> float:
+    """Default element size of ``synchronizer`` for a ``part`` or an ``assembly``."""
+    if synchronizer not in DEFAULT_SIZE_M:
+        raise InputError("synchronizer", f"no default element size for {synchronizer!r}; "
+                         f"known: {sorted(DEFAULT_SIZE_M)}")
+    if kind not in ("part", "assembly"):
+        raise InputError("kind", f"must be part or assembly, got {kind!r}")
+    return DEFAULT_SIZE_M[synchronizer][kind]
+
+
+def describe(kind: str) -> str:
+    """'6 mm for SC-74, 8 mm for DC-170, ...' (for help texts)."""
+    return ", ".join(f"{v[kind] * 1e3:g} mm for {k}" for k, v in DEFAULT_SIZE_M.items())
