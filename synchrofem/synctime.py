@@ -3,44 +3,50 @@
 Model, derived from the balance of the slip speed (the extracted eqs 3.3-3.25 contain typos;
 see docs/analytic.md for the correspondence)::
 
-    I dOmega/dt = -(M(t) - T_d),      Omega(0) = Omega_0 > 0,
+    I dOmega/dt = -(M(t) - T_s),      Omega(0) = Omega_0 > 0,
     M(t) = M_0 + (M_max - M_0) min(t / T, 1),
 
 where Omega is the speed difference to synchronize, I the inertia being synchronized, M the cone
-friction torque (M_max at the peak fork force, M_0 at t = 0) and T the ramp time. Sign
-convention: the drag torque T_d > 0 **opposes** synchronization (it feeds slip, as the thesis's
-"negative effect" of drag); T_d < 0 assists it.
+friction torque (M_max at the peak fork force, M_0 at t = 0), T the ramp time and T_s the
+torque that feeds the slip (opposes synchronization; ``slip_torque_Nm``). A physical drag
+torque enters through :mod:`synchrofem.conditions`: a drag T_d braking the rig's faster output
+side gives T_s = -T_d (it assists), a drag on the speed-controlled input side gives T_s = 0.
 
-Integrating, with L = I Omega_0, a = (M_max - M_0) / (2T), b = M_0 - T_d:
+Integrating, with L = I Omega_0, a = (M_max - M_0) / (2T), b = M_0 - T_s:
 
 * synchronization during the ramp (t_s <= T): a t_s^2 + b t_s - L = 0, taken in the
-  cancellation-free form t_s = 2L / (b + sqrt(b^2 + 4 a L)) (thesis eq. 3.18 at T_d = 0; eq. 3.19
+  cancellation-free form t_s = 2L / (b + sqrt(b^2 + 4 a L)) (thesis eq. 3.18 at T_s = 0; eq. 3.19
   when also M_0 = 0; eq. 3.17 when M_0 = M_max);
 * synchronization after the ramp: the angular impulse delivered by the end of the ramp is
-  H_T = T ((M_0 + M_max)/2 - T_d), so t_s = T + (L - H_T) / (M_max - T_d) (eq. 3.25 at T_d = 0);
+  H_T = T ((M_0 + M_max)/2 - T_s), so t_s = T + (L - H_T) / (M_max - T_s) (eq. 3.25 at T_s = 0);
 * the limit time (thesis eq. 3.20): the ramp time at which synchronization ends exactly at the
-  end of the ramp, t_lim = 2L / (M_0 + M_max - 2 T_d). t_s <= T exactly when T >= t_lim, and both
+  end of the ramp, t_lim = 2L / (M_0 + M_max - 2 T_s). t_s <= T exactly when T >= t_lim, and both
   branches give t_s = T there (continuity).
 
-If the net torque never becomes positive enough (M_max <= T_d after the ramp), the slip never
+If the net torque never becomes positive enough (M_max <= T_s after the ramp), the slip never
 reaches zero and t_s = inf.
 
 Friction energy E_f = int_0^t_s M(t) Omega(t) dt (exact: 2-point Gauss on each polynomial piece);
-the energy balance is E_f = I Omega_0^2 / 2 + int_0^t_s T_d Omega dt.
+the energy balance is E_f = I Omega_0^2 / 2 + int_0^t_s T_s Omega dt.
 Contact pressure: mean pressure on the most loaded face at the largest force reached before
 synchronization, p = F / (sin(alpha) 2 pi R_min b).
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
+import sys
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from synchrofem import catalog
-from synchrofem.design import check_self_locking, cone_torque
-from synchrofem.errors import require_nonnegative, require_positive, require_range, warn
-from synchrofem.units import RPM_TO_RAD_S
+from synchrofem import catalog, conditions, design
+from synchrofem.conditions import cone_angle_levels, keywords_from_factors, resolve
+from synchrofem.design import cone_torque
+from synchrofem.errors import warn
+from synchrofem.store import params_hash
 
 _G = 0.5 / np.sqrt(3.0)  # 2-point Gauss-Legendre nodes on [0, 1]: 0.5 -+ _G
 
@@ -50,23 +56,23 @@ def _arrays(*xs):
 
 
 def limit_time(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, initial_torque_Nm=0.0,
-               drag_torque_Nm=0.0):
+               slip_torque_Nm=0.0):
     """Ramp time for which synchronization ends exactly at the end of the ramp (eq. 3.20)."""
     L = np.asarray(inertia_kgm2, dtype=float) * delta_omega_rad_s
     denom = np.asarray(initial_torque_Nm, dtype=float) + max_torque_Nm - 2.0 * np.asarray(
-        drag_torque_Nm, dtype=float)
+        slip_torque_Nm, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         return np.where(denom > 0, 2.0 * L / np.where(denom > 0, denom, 1.0), np.inf)
 
 
 def sync_time(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
-              initial_torque_Nm=0.0, drag_torque_Nm=0.0):
+              initial_torque_Nm=0.0, slip_torque_Nm=0.0):
     """Synchronization time (s) of the ramped-torque model; ``inf`` where it never synchronizes.
 
     Pure, vectorized: every argument broadcasts.
     """
     I, W, Mm, T, M0, Td = _arrays(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
-                                  initial_torque_Nm, drag_torque_Nm)
+                                  initial_torque_Nm, slip_torque_Nm)
     L = I * W
     b = M0 - Td
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -101,10 +107,10 @@ def _torque(t, M0, Mm, T):
 
 
 def friction_energy(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
-                    initial_torque_Nm=0.0, drag_torque_Nm=0.0, sync_time_s=None):
+                    initial_torque_Nm=0.0, slip_torque_Nm=0.0, sync_time_s=None):
     """Energy dissipated by cone friction until synchronization, int M(t) Omega(t) dt (J)."""
     I, W, Mm, T, M0, Td = _arrays(inertia_kgm2, delta_omega_rad_s, max_torque_Nm, ramp_time_s,
-                                  initial_torque_Nm, drag_torque_Nm)
+                                  initial_torque_Nm, slip_torque_Nm)
     ts = sync_time(I, W, Mm, T, M0, Td) if sync_time_s is None else np.asarray(sync_time_s)
     ts = np.broadcast_to(ts, I.shape)
     finite = np.isfinite(ts)
@@ -133,48 +139,38 @@ class SyncTimeResult:
 
 
 def evaluate(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
-             inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, half_angle_rad=None,
-             initial_force_N=None) -> SyncTimeResult:
+             inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, drag_side=None,
+             half_angle_rad=None, initial_force_N=None) -> SyncTimeResult:
     """The analytical model for one synchronizer of the catalog.
 
     Any input not given comes from the catalog (Table 3.1 conditions, assumed cone half-angle,
-    face width, drag torque and initial force). Inputs broadcast as numpy arrays.
+    face width, drag torque and initial force), resolved and validated by
+    :func:`synchrofem.conditions.resolve` (drag convention there: ``drag_Nm`` brakes the side
+    ``drag_side``; on the rig's output side it assists synchronization). Inputs broadcast as
+    numpy arrays.
     """
+    c = resolve(synchronizer, mu=mu, force_N=force_N, ramp_s=ramp_s, inertia_kgm2=inertia_kgm2,
+                delta_omega_rpm=delta_omega_rpm, drag_Nm=drag_Nm, drag_side=drag_side,
+                initial_force_N=initial_force_N, half_angle_rad=half_angle_rad)
     syn = catalog.load(synchronizer)
-    tc = syn.test
-    mu = tc.friction_coefficient if mu is None else mu
-    force_N = tc.applied_force_N if force_N is None else force_N
-    ramp_s = tc.ramp_time_s if ramp_s is None else ramp_s
-    inertia_kgm2 = tc.applied_inertia_kgm2 if inertia_kgm2 is None else inertia_kgm2
-    delta_omega_rpm = tc.delta_omega_rpm if delta_omega_rpm is None else delta_omega_rpm
-    drag_Nm = syn.a("drag_torque") if drag_Nm is None else drag_Nm
-    half_angle_rad = syn.a("cone_half_angle") if half_angle_rad is None else half_angle_rad
-    initial_force_N = syn.a("initial_force") if initial_force_N is None else initial_force_N
-
-    require_positive("mu", mu)
-    require_positive("force_N", force_N, "N")
-    require_nonnegative("ramp_s", ramp_s, "s")
-    require_positive("inertia_kgm2", inertia_kgm2, "kg*m^2")
-    require_positive("delta_omega_rpm", delta_omega_rpm, "rpm")
-    require_range("half_angle_rad", half_angle_rad, 0.0, np.pi / 2, "rad", low_open=True,
-                  high_open=True)
-    require_nonnegative("initial_force_N", initial_force_N, "N")
-    check_self_locking(mu, half_angle_rad)
-
-    radii = np.array([c.mean_radius_m for c in syn.cones])
+    mu, force_N, ramp_s, inertia_kgm2 = c.mu, c.force_N, c.ramp_s, c.inertia_kgm2
+    half_angle_rad, initial_force_N = c.half_angle_rad, c.initial_force_N
+    slip_torque = c.slip_torque_Nm
+    radii = np.array([cone.mean_radius_m for cone in syn.cones])
     width = syn.a("cone_face_width")
-    W = np.asarray(delta_omega_rpm, dtype=float) * RPM_TO_RAD_S
+    W = c.delta_omega_rad_s
     Mm = cone_torque(force_N, mu, radii, half_angle_rad)
     M0 = cone_torque(initial_force_N, mu, radii, half_angle_rad)
-    ts = sync_time(inertia_kgm2, W, Mm, ramp_s, M0, drag_Nm)
-    tl = limit_time(inertia_kgm2, W, Mm, M0, drag_Nm)
-    ef = friction_energy(inertia_kgm2, W, Mm, ramp_s, M0, drag_Nm, sync_time_s=ts)
+    ts = sync_time(inertia_kgm2, W, Mm, ramp_s, M0, slip_torque)
+    tl = limit_time(inertia_kgm2, W, Mm, M0, slip_torque)
+    ef = friction_energy(inertia_kgm2, W, Mm, ramp_s, M0, slip_torque, sync_time_s=ts)
     ts_a, T_a = np.broadcast_arrays(np.asarray(ts, dtype=float), np.asarray(ramp_s, dtype=float))
     regime = np.where(~np.isfinite(ts_a), "never",
                       np.where(ts_a <= T_a, "during_ramp", "after_ramp"))
     if np.any(regime == "never"):
-        warn("the slip never reaches zero: drag torque >= cone torque at the peak force "
-             f"(drag_Nm = {float(np.max(drag_Nm)):g}, cone torque = {float(np.min(Mm)):.4g} N*m)")
+        warn("the slip never reaches zero: the torque feeding the slip reaches the cone torque "
+             f"at the peak force (slip torque {float(np.max(slip_torque)):g} N*m from drag_Nm "
+             f"on the {c.drag_side} side, cone torque {float(np.min(Mm)):.4g} N*m)")
     # force reached when synchronization ends
     F0, Fm = np.asarray(initial_force_N, dtype=float), np.asarray(force_N, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -187,7 +183,41 @@ def evaluate(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
         sync_time_s=ts, limit_time_s=squeeze(np.asarray(tl)), friction_energy_J=ef,
         contact_pressure_Pa=squeeze(np.asarray(p)), regime=squeeze(regime),
         max_torque_Nm=squeeze(np.asarray(Mm)),
-        inputs=dict(synchronizer=synchronizer, mu=mu, force_N=force_N, ramp_s=ramp_s,
-                    inertia_kgm2=inertia_kgm2, delta_omega_rpm=delta_omega_rpm, drag_Nm=drag_Nm,
-                    half_angle_rad=half_angle_rad, initial_force_N=initial_force_N,
-                    mean_radii_m=radii.tolist(), face_width_m=width))
+        inputs={**c.to_dict(), "mean_radii_m": radii.tolist(), "face_width_m": width})
+
+
+# ---- the analytical model as a DOE simulator ----------------------------------------------------
+def _source_version(*modules) -> str:
+    return hashlib.sha256("".join(inspect.getsource(m) for m in modules).encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class AnalyticModel:
+    """:func:`evaluate` as a DOE simulator (a picklable callable for
+    :func:`synchrofem.doe.runner.run_design`): factor columns of the DOE tables in, responses
+    ``Ts_s``, ``Cp_MPa``, ``ALLFD_J`` out. ``alpha`` (a categorical cone-angle level) maps to
+    ``half_angle_rad`` through ``half_angles_rad`` (level -> rad; default
+    :func:`synchrofem.conditions.cone_angle_levels` of the catalog). ``version`` hashes the
+    source of this module, of :mod:`synchrofem.design` and :mod:`synchrofem.conditions` and
+    the level table, so a changed model or tolerance never reuses old results."""
+
+    synchronizer: str = "SC-74"
+    half_angles_rad: tuple[tuple[str, float], ...] = ()
+    name: str = "analytic"
+
+    @property
+    def angle_levels(self) -> tuple[tuple[str, float], ...]:
+        return self.half_angles_rad or cone_angle_levels(self.synchronizer)
+
+    @property
+    def version(self) -> str:
+        return _source_version(sys.modules[__name__], design, conditions) + \
+            params_hash((self.synchronizer, self.angle_levels), 8)
+
+    def __call__(self, factors: dict) -> dict:
+        kw = keywords_from_factors(factors, self.angle_levels)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = evaluate(self.synchronizer, **kw)
+        return {"Ts_s": float(r.sync_time_s), "Cp_MPa": float(r.contact_pressure_Pa) / 1e6,
+                "ALLFD_J": float(r.friction_energy_J)}

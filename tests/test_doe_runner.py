@@ -15,8 +15,9 @@ import pytest
 
 from synchrofem.cli import main
 from synchrofem.doe.designs import thesis_design
-from synchrofem.doe.runner import AnalyticModel, run_design, run_key
+from synchrofem.doe.runner import run_design, run_key
 from synchrofem.store import ResultStore
+from synchrofem.synctime import AnalyticModel
 
 ROWS = [{"std": i + 1, "run": i + 1, "x": float(i), "y": 2.0 * i} for i in range(6)]
 

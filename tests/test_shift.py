@@ -103,8 +103,10 @@ def test_energy_balance_full_shift(name):
     assert r.status == "engaged"
     eb = r.energy_balance
     assert abs(eb["residual_J"]) <= 10 * RTOL * eb["initial_kinetic_energy_J"]
-    # drag opposing synchronization feeds energy into the slip: friction work exceeds KE0
-    assert r.summary()["friction_energy_J"] > eb["initial_kinetic_energy_J"]
+    # a drag braking the (faster) output side takes part of the slip energy: the cone
+    # dissipates less than the initial kinetic energy of the slip
+    assert r.summary()["friction_energy_J"] < eb["initial_kinetic_energy_J"]
+    assert r.summary()["drag_work_J"] < 0
 
 
 def test_friction_energy_matches_quadrature_of_series(nominal):
@@ -116,10 +118,14 @@ def test_friction_energy_matches_quadrature_of_series(nominal):
     assert e == pytest.approx(r.summary()["friction_energy_J"], rel=1e-4)
 
 
-def test_drag_opposing_synchronization_lengthens_it(nominal):
+def test_drag_brakes_the_side_it_acts_on(nominal):
+    """A drag braking the faster output side shortens synchronization, a driving torque
+    (negative drag) lengthens it, and a drag on the speed-controlled input side changes
+    nothing."""
     base = nominal["SC-74"].sync_time_s
-    assert simulate(from_catalog("SC-74", drag_Nm=5.0)).sync_time_s > base
-    assert simulate(from_catalog("SC-74", drag_Nm=-5.0)).sync_time_s < base
+    assert simulate(from_catalog("SC-74", drag_Nm=5.0)).sync_time_s < base
+    assert simulate(from_catalog("SC-74", drag_Nm=-5.0)).sync_time_s > base
+    assert simulate(from_catalog("SC-74", drag_Nm=5.0, drag_side="input")).sync_time_s == base
 
 
 def test_stribeck_reduces_to_coulomb_when_mu_v_equals_mu_solid(nominal):

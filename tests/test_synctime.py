@@ -86,11 +86,27 @@ def test_energy_balance_without_drag_is_kinetic_energy():
     np.testing.assert_allclose(e, 0.5 * I * W ** 2, rtol=1e-12)
 
 
-def test_drag_sign_convention():
+def test_slip_torque_sign_convention():
     base = synctime.sync_time(0.17, 104.7, 28.7, 0.2)
-    assert synctime.sync_time(0.17, 104.7, 28.7, 0.2, drag_torque_Nm=5.0) > base  # opposes
-    assert synctime.sync_time(0.17, 104.7, 28.7, 0.2, drag_torque_Nm=-5.0) < base  # assists
-    assert synctime.sync_time(0.17, 104.7, 28.7, 0.2, drag_torque_Nm=30.0) == math.inf
+    assert synctime.sync_time(0.17, 104.7, 28.7, 0.2, slip_torque_Nm=5.0) > base  # opposes
+    assert synctime.sync_time(0.17, 104.7, 28.7, 0.2, slip_torque_Nm=-5.0) < base  # assists
+    assert synctime.sync_time(0.17, 104.7, 28.7, 0.2, slip_torque_Nm=30.0) == math.inf
+
+
+def test_physical_drag_brakes_the_side_it_acts_on():
+    """Constant force (ramp 0): the output's slip decays at (M + T_d)/I when the drag T_d
+    brakes the faster output side, so t_s = I dOmega / (M + T_d) exactly; on the
+    speed-controlled input side the drag does not reach the slip."""
+    base = synctime.evaluate("SC-74", ramp_s=0.0)
+    I, W, M = 0.17, 1000 * math.pi / 30, base.max_torque_Nm
+    assert base.sync_time_s == pytest.approx(I * W / M, rel=1e-12)
+    out = synctime.evaluate("SC-74", ramp_s=0.0, drag_Nm=5.0)
+    assert out.sync_time_s == pytest.approx(I * W / (M + 5.0), rel=1e-12)
+    inp = synctime.evaluate("SC-74", ramp_s=0.0, drag_Nm=5.0, drag_side="input")
+    assert inp.sync_time_s == base.sync_time_s
+    # friction energy + drag work = initial kinetic energy (the drag takes its share)
+    ke0 = 0.5 * I * W ** 2
+    assert out.friction_energy_J == pytest.approx(ke0 * M / (M + 5.0), rel=1e-12)
 
 
 def test_vectorized_equals_scalar():
@@ -126,5 +142,5 @@ def test_self_locking_and_stall_warn():
     with pytest.warns(PhysicsWarning, match="self-locks"):
         synctime.evaluate("SC-74", mu=0.2)
     with pytest.warns(PhysicsWarning, match="never reaches zero"):
-        r = synctime.evaluate("SC-74", drag_Nm=50.0)
+        r = synctime.evaluate("SC-74", drag_Nm=-50.0)   # a driving torque on the output
     assert r.sync_time_s == math.inf and r.regime == "never"

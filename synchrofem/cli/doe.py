@@ -10,10 +10,11 @@ from synchrofem.doe.coding import factors_from_catalog
 from synchrofem.doe.designs import ccd_design, thesis_alpha
 from synchrofem.doe.desirability import optimize_desirability, parse_goal
 from synchrofem.doe.report import anova_markdown, stats_markdown, write_report
-from synchrofem.doe.runner import AnalyticModel, results_table, run_design
+from synchrofem.doe.runner import results_table, run_design
 from synchrofem.doe.table import read_table, write_table
 from synchrofem.errors import InputError
 from synchrofem.store import to_json
+from synchrofem.synctime import AnalyticModel
 
 
 def _design(args) -> int:

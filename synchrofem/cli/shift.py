@@ -4,21 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from synchrofem.cli.sync_time import add_condition_options
-from synchrofem.errors import require_positive
+from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
 from synchrofem.shift import from_catalog, simulate
 from synchrofem.shift.plot import save_figure
 from synchrofem.store import atomic_write_json, atomic_write_text, to_json
 
 
 def _run(args) -> int:
-
-    for name in ("mu", "force_N", "inertia_kgm2", "delta_omega_rpm"):
-        if getattr(args, name) is not None:
-            require_positive(name, getattr(args, name))
-    p = from_catalog(args.synchronizer, mu=args.mu, force_N=args.force_N, ramp_s=args.ramp_s,
-                     inertia_kgm2=args.inertia_kgm2, delta_omega_rpm=args.delta_omega_rpm,
-                     drag_Nm=args.drag_Nm, stribeck=args.stribeck)
+    p = from_catalog(args.synchronizer, **condition_kwargs(args), stribeck=args.stribeck)
     r = simulate(p)
     out = Path(args.out)
     stem = f"shift_{args.synchronizer}"

@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import math
 
+from synchrofem.conditions import DRAG_SIDES
 from synchrofem.store import to_json
 from synchrofem.synctime import evaluate
 
 
 def _run(args) -> int:
 
-    kw = dict(mu=args.mu, force_N=args.force_N, ramp_s=args.ramp_s,
-              inertia_kgm2=args.inertia_kgm2, delta_omega_rpm=args.delta_omega_rpm,
-              drag_Nm=args.drag_Nm, initial_force_N=args.initial_force_N,
-              half_angle_rad=None if args.alpha_deg is None else math.radians(args.alpha_deg))
-    r = evaluate(args.synchronizer, **kw)
+    r = evaluate(args.synchronizer, **condition_kwargs(args))
     out = {"synchronizer": args.synchronizer, "sync_time_s": r.sync_time_s,
            "limit_time_s": r.limit_time_s, "regime": r.regime,
            "friction_energy_J": r.friction_energy_J, "contact_pressure_Pa": r.contact_pressure_Pa,
@@ -29,6 +26,17 @@ def _run(args) -> int:
     return 0
 
 
+def condition_kwargs(args) -> dict:
+    """The :func:`synchrofem.conditions.resolve` keywords given on the command line (options
+    of :func:`add_condition_options`); None = the catalog's value."""
+    kw = {k: getattr(args, k, None) for k in ("mu", "force_N", "ramp_s", "inertia_kgm2",
+                                               "delta_omega_rpm", "drag_Nm", "drag_side",
+                                               "initial_force_N")}
+    alpha = getattr(args, "alpha_deg", None)
+    kw["half_angle_rad"] = None if alpha is None else math.radians(alpha)
+    return kw
+
+
 def add_condition_options(p) -> None:
     """Options overriding the Table 3.1 conditions (shared with ``synchrofem shift``)."""
     p.add_argument("--synchronizer", default="SC-74", help="SC-74 | DC-170 | TC-100")
@@ -40,7 +48,12 @@ def add_condition_options(p) -> None:
     p.add_argument("--delta-omega-rpm", dest="delta_omega_rpm", type=float,
                    help="speed difference to synchronize, rpm (> 0)")
     p.add_argument("--drag-Nm", dest="drag_Nm", type=float,
-                   help="drag torque, N*m (positive opposes synchronization)")
+                   help="drag torque, N*m, braking the rotation of --drag-side (negative: "
+                   "driving); on the output side, which turns faster on this rig, it assists "
+                   "synchronization")
+    p.add_argument("--drag-side", dest="drag_side", choices=DRAG_SIDES,
+                   help="where the drag acts: output (default; the synchronized inertia) or "
+                   "input (speed-controlled by the rig's motor: no effect on the slip)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -13,17 +13,13 @@ attributes ``name`` and ``version`` (these enter the key).
 
 from __future__ import annotations
 
-import hashlib
-import inspect
 import traceback
-import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from synchrofem import catalog, design, synctime
 from synchrofem.errors import InputError
 from synchrofem.progress import Progress
 from synchrofem.store import ResultStore, params_hash
@@ -151,68 +147,3 @@ def results_table(rows: list[dict], results: list[RunResult], responses=None) ->
                                for r in results])
     cols["error"] = np.array([r.error or "" for r in results], dtype=object)
     return cols
-
-
-# ---- the analytical model as a simulator ------------------------------------------------------
-# Table 4.2 factor columns -> keyword of synchrofem.synctime.evaluate
-ANALYTIC_INPUTS = {"mu": "mu", "Fapp_N": "force_N", "Tapp_s": "ramp_s",
-                   "dOmega_rpm": "delta_omega_rpm", "inertia_kgm2": "inertia_kgm2",
-                   "Td_Nm": "drag_Nm", "half_angle_rad": "half_angle_rad"}
-
-
-def _source_version(module) -> str:
-    return hashlib.sha256(inspect.getsource(module).encode()).hexdigest()[:12]
-
-
-def cone_angle_levels(synchronizer: str = "SC-74") -> tuple[tuple[str, float], ...]:
-    """Levels of the categorical cone-angle factor of the sensitivity DOE (Table 3.10):
-    ``min`` / ``nominal`` / ``max`` = alpha - tol, alpha, alpha + tol (rad), with the catalog's
-    ``cone_half_angle`` and ``cone_half_angle_tolerance`` (the thesis gives neither)."""
-
-    syn = catalog.load(synchronizer)
-    a, tol = syn.a("cone_half_angle"), syn.a("cone_half_angle_tolerance")
-    return (("min", a - tol), ("nominal", a), ("max", a + tol))
-
-
-@dataclass(frozen=True)
-class AnalyticModel:
-    """``synchrofem.synctime.evaluate`` as a DOE simulator: responses Ts_s, Cp_MPa, ALLFD_J.
-    ``alpha`` (a categorical cone-angle level) maps to ``half_angle_rad`` through
-    ``half_angles_rad`` (level -> rad; default :func:`cone_angle_levels` of the catalog).
-    Version = hash of synctime's and design's source and of the level table, so a changed
-    model or tolerance never reuses old results."""
-
-    synchronizer: str = "SC-74"
-    half_angles_rad: tuple[tuple[str, float], ...] = ()
-    name: str = "analytic"
-
-    @property
-    def angle_levels(self) -> tuple[tuple[str, float], ...]:
-        return self.half_angles_rad or cone_angle_levels(self.synchronizer)
-
-    @property
-    def version(self) -> str:
-
-        return _source_version(synctime) + _source_version(design) + \
-            params_hash((self.synchronizer, self.angle_levels), 8)
-
-    def __call__(self, factors: dict) -> dict:
-
-
-        kw = {}
-        for k, v in factors.items():
-            if k == "alpha":
-                table = dict(self.angle_levels)
-                if v not in table:
-                    raise InputError("alpha", f"no half-angle for level {v!r}; known {list(table)}")
-                kw["half_angle_rad"] = table[v]
-            elif k in ANALYTIC_INPUTS:
-                kw[ANALYTIC_INPUTS[k]] = float(v)
-            else:
-                raise InputError("factors", f"the analytic model has no input {k!r}; "
-                                 f"known: {sorted(ANALYTIC_INPUTS)}")
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            r = synctime.evaluate(self.synchronizer, **kw)
-        return {"Ts_s": float(r.sync_time_s), "Cp_MPa": float(r.contact_pressure_Pa) / 1e6,
-                "ALLFD_J": float(r.friction_energy_J)}

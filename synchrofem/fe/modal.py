@@ -21,7 +21,9 @@ from typing import Mapping
 
 import meshio
 import numpy as np
+import scipy.linalg as sla
 
+from synchrofem.errors import InputError
 from synchrofem.fe.eigen import solve_eigen
 from synchrofem.fe.system import System
 from synchrofem.store import atomic_write_bytes
@@ -124,14 +126,41 @@ def solve_modal(system: System, n_modes: int = 10, *, origin=None, **eigen_kw) -
     Kr, Mr = system.reduced()
     t1 = time.perf_counter()
     sol = solve_eigen(Kr, Mr, n_modes, **eigen_kw)
-    phi = system.T @ sol.modes
+    return _result(system, sol.eigenvalues, sol.modes, sol.backward_errors, sol.rigid,
+                   sol.backend, {"reduction_s": t1 - t0, **sol.timings_s}, origin)
+
+
+def _result(system: System, lam, modes_reduced, eta, rigid, backend, timings, origin
+            ) -> ModalResult:
+    phi = system.T @ modes_reduced
     origin = centre_of_mass(system) if origin is None else np.asarray(origin, float)
     R = system.rigid_body_vectors(origin)
     MR = system.M @ R
-    timings = {"reduction_s": t1 - t0, **sol.timings_s}
-    return ModalResult(sol.eigenvalues, phi, sol.backward_errors, sol.rigid, MR, R.T @ MR,
-                       origin, system.nfree, system.ndofs, sol.backend, timings,
-                       system.dof_xyz, system.dof_kind)
+    return ModalResult(np.asarray(lam, float), np.asarray(phi), np.asarray(eta, float),
+                       np.asarray(rigid, bool), MR, R.T @ MR, origin, system.nfree,
+                       system.ndofs, backend, timings, system.dof_xyz, system.dof_kind)
+
+
+def solve_modal_dense(system: System, n_modes: int | None = None, *, origin=None,
+                      rigid_rtol: float = 1e-12) -> ModalResult:
+    """All (or the lowest ``n_modes``) modes of a small system by the dense symmetric-definite
+    eigensolver (LAPACK ``dsygvd`` via :func:`scipy.linalg.eigh`): spring-mass chains and
+    coarse verification models with fewer DOFs than the Lanczos solver needs. Same result
+    object as :func:`solve_modal` (mass-normalized, rigid flags with the same rule
+    ``|lambda| <= rigid_rtol ||K||_2 / ||M||_2``)."""
+    t0 = time.perf_counter()
+    Kr, Mr = (np.asarray(A.todense()) for A in system.reduced())
+    n = Kr.shape[0]
+    k = n if n_modes is None else int(n_modes)
+    if not 1 <= k <= n:
+        raise InputError("modes", f"must be in [1, {n}] for this system, got {n_modes}")
+    lam, phi = sla.eigh(Kr, Mr, subset_by_index=(0, k - 1))
+    nk, nm = np.linalg.norm(Kr, 2), np.linalg.norm(Mr, 2)
+    eta = (np.linalg.norm(Kr @ phi - Mr @ phi * lam, axis=0)
+           / ((nk + np.abs(lam) * nm) * np.linalg.norm(phi, axis=0)))
+    rigid = np.abs(lam) <= rigid_rtol * nk / nm
+    return _result(system, lam, phi, eta, rigid, "dense",
+                   {"eigen_s": time.perf_counter() - t0}, origin)
 
 
 def write_mode_vtu(path, mesh, solid, result: ModalResult, modes=None) -> Path:

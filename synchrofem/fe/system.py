@@ -5,6 +5,12 @@ DOF layout: the solid's DOFs first (scikit-fem numbering, 3 per node), then 6 pe
 (ux, uy, uz, rx, ry, rz). Build with :class:`SystemBuilder`, then :meth:`SystemBuilder.build`
 returns a frozen :class:`System`. The solid's K and M are reused as they are (assembled once
 per mesh); only the constraint set differs between modal states (neutral/engaged).
+
+Discrete springs and viscous dashpots between two DOFs (or from one DOF to ground) are added
+with :meth:`SystemBuilder.add_spring` / :meth:`SystemBuilder.add_dashpot`: a spring of
+stiffness k between DOFs a and b adds ``k [[1, -1], [-1, 1]]`` to K on (a, b) (``k`` on (a, a)
+to ground), a dashpot likewise to the damping matrix ``C`` (``System.C``, None without
+dashpots; reduced as ``T^T C T`` by :meth:`System.reduced_damping`).
 """
 
 from __future__ import annotations
@@ -14,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, require_nonnegative
 from synchrofem.fe import beam as beam_mod
 from synchrofem.fe import constraints as con
 from synchrofem.fe.solid import SolidModel
@@ -31,6 +37,7 @@ class System:
     bodies: tuple[str, ...]
     solid: SolidModel | None = None
     node_names: dict = field(default_factory=dict)
+    C: sp.csr_matrix | None = None   # viscous damping (dashpots), full; None = none
 
     @property
     def ndofs(self) -> int:
@@ -47,6 +54,13 @@ class System:
         K = (self.T.T @ self.K @ self.T).tocsr()
         M = (self.T.T @ self.M @ self.T).tocsr()
         return (K + K.T) * 0.5, (M + M.T) * 0.5
+
+    def reduced_damping(self) -> sp.csr_matrix | None:
+        """``T^T C T`` (symmetric part) of the dashpots, or None without dashpots."""
+        if self.C is None:
+            return None
+        C = (self.T.T @ self.C @ self.T).tocsr()
+        return (C + C.T) * 0.5
 
     def rigid_body_vectors(self, origin=(0.0, 0.0, 0.0), body: int | None = None) -> np.ndarray:
         """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""
@@ -78,6 +92,7 @@ class SystemBuilder:
         self.names: dict[str, int] = {}
         self.bodies = list(solid.parts) if solid is not None else []
         self.blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # dofs, K, M
+        self.dashpots: list[tuple[np.ndarray, np.ndarray]] = []              # dofs, C
         self.relations: list[con.Relation] = []
         self._pending: list = []
 
@@ -118,6 +133,26 @@ class SystemBuilder:
     def add_inertia(self, dofs6, mass_kg: float, inertia_kgm2) -> None:
         self.blocks.append((np.asarray(dofs6), np.zeros((6, 6)),
                             beam_mod.rigid_inertia(mass_kg, inertia_kgm2)))
+
+    @staticmethod
+    def _pair(dof_a: int, dof_b: int | None, value: float) -> tuple[np.ndarray, np.ndarray]:
+        if dof_b is None:
+            return np.array([int(dof_a)]), np.array([[value]])
+        if int(dof_a) == int(dof_b):
+            raise InputError("dof_b", f"must differ from dof_a, both are {dof_a}")
+        return np.array([int(dof_a), int(dof_b)]), value * np.array([[1.0, -1.0], [-1.0, 1.0]])
+
+    def add_spring(self, dof_a: int, dof_b: int | None, stiffness_N_m: float) -> None:
+        """Linear spring between global DOFs ``dof_a`` and ``dof_b`` (None: to ground);
+        N/m for translations, N m/rad for rotations."""
+        require_nonnegative("stiffness_N_m", stiffness_N_m, "N/m")
+        dofs, k = self._pair(dof_a, dof_b, float(stiffness_N_m))
+        self.blocks.append((dofs, k, np.zeros_like(k)))
+
+    def add_dashpot(self, dof_a: int, dof_b: int | None, damping_Ns_m: float) -> None:
+        """Viscous dashpot between ``dof_a`` and ``dof_b`` (None: to ground), N s/m."""
+        require_nonnegative("damping_Ns_m", damping_Ns_m, "N s/m")
+        self.dashpots.append(self._pair(dof_a, dof_b, float(damping_Ns_m)))
 
     # -- constraints (built lazily: n must be final) ------------------------------------------
     def constrain(self, make) -> None:
@@ -161,9 +196,15 @@ class SystemBuilder:
             kind[d] = np.arange(6)
             body[d] = b
         T = con.elimination([make(n) for make in self._pending], n)
+        C = None
+        if self.dashpots:
+            r = np.concatenate([np.repeat(d, len(d)) for d, _ in self.dashpots])
+            c = np.concatenate([np.tile(d, len(d)) for d, _ in self.dashpots])
+            C = sp.csr_matrix((np.concatenate([v.ravel() for _, v in self.dashpots]), (r, c)),
+                              shape=(n, n))
         # DOFs with neither stiffness nor mass (unused nodes) are dropped
         return System(K.tocsr(), M.tocsr(), T, xyz, kind, body, tuple(self.bodies), self.solid,
-                      dict(self.names))
+                      dict(self.names), C)
 
 
 def free_system(solid: SolidModel) -> System:

@@ -15,9 +15,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from synchrofem import catalog
+from synchrofem.conditions import DRAG_SIDES, check, resolve
 from synchrofem.errors import InputError, require_nonnegative, require_positive, require_range
 from synchrofem.units import RPM_TO_RAD_S
 
@@ -46,7 +45,8 @@ class ShiftParameters:
     applied_inertia_kgm2: float
     clutch_body_inertia_kgm2: float
     ring_inertia_kgm2: float
-    drag_Nm: float                 # > 0 opposes synchronization (as synchrofem.synctime)
+    drag_Nm: float                 # brakes the rotation of drag_side (synchrofem.conditions)
+    drag_side: str                 # "output" (assists on this rig) | "input" (no effect)
     # axial masses
     sleeve_mass_kg: float
     struts_mass_kg: float          # all struts together
@@ -89,6 +89,12 @@ class ShiftParameters:
         return self.applied_inertia_kgm2 + self.clutch_body_inertia_kgm2
 
     @property
+    def slip_torque_Nm(self) -> float:
+        """Torque feeding the slip (opposing synchronization): -drag_Nm on the output side,
+        0 on the speed-controlled input side (:mod:`synchrofem.conditions`)."""
+        return -self.drag_Nm if self.drag_side == "output" else 0.0
+
+    @property
     def ring_seat_travel_m(self) -> float:
         """Axial ring travel from rest to solid cone contact (film thickness h_min)."""
         return self.cone_axial_gap_m + (self.film_squeeze_start_m - self.film_min_m) / math.sin(
@@ -105,26 +111,25 @@ class ShiftParameters:
 
 
 def validate(p: ShiftParameters) -> ShiftParameters:
-    """Raise :class:`InputError` naming the first bad field."""
-    require_positive("mu", p.mu)
-    require_positive("force_N", p.force_N, "N")
-    require_nonnegative("initial_force_N", p.initial_force_N, "N")
+    """Raise :class:`InputError` naming the first bad field (the operating conditions with the
+    bounds of :func:`synchrofem.conditions.check`)."""
+    for name, value in (("mu", p.mu), ("force_N", p.force_N), ("ramp_s", p.ramp_s),
+                        ("inertia_kgm2", p.applied_inertia_kgm2),
+                        ("delta_omega_rpm", p.delta_omega_rad_s / RPM_TO_RAD_S),
+                        ("drag_Nm", p.drag_Nm), ("initial_force_N", p.initial_force_N),
+                        ("half_angle_rad", p.half_angle_rad)):
+        check(name, value)
     if p.initial_force_N > p.force_N:
         raise InputError("initial_force_N", f"must be <= force_N ({p.force_N:g} N), "
                          f"got {p.initial_force_N:g}")
-    require_nonnegative("ramp_s", p.ramp_s, "s")
-    require_positive("inertia_kgm2", p.applied_inertia_kgm2, "kg*m^2")
-    require_positive("delta_omega_rpm", p.delta_omega_rad_s)
-    require_range("half_angle_rad", p.half_angle_rad, 0.0, math.pi / 2, "rad", low_open=True,
-                  high_open=True)
+    if p.drag_side not in DRAG_SIDES:
+        raise InputError("drag_side", f"must be one of {DRAG_SIDES}, got {p.drag_side!r}")
     require_range("chamfer_angle_rad", p.chamfer_angle_rad, 0.0, math.pi / 2, "rad",
                   low_open=True, high_open=True)
     if p.chamfer_mu * math.tan(p.chamfer_angle_rad) >= 1.0:
         raise InputError("chamfer_mu", "mu_b * tan(beta) must be < 1 (chamfer self-locks)")
     if p.detent and p.detent_mu * math.tan(p.detent_ramp_angle_rad) >= 1.0:
         raise InputError("detent_mu", "mu * tan(theta) must be < 1 (detent self-locks)")
-    if not np.isfinite(p.drag_Nm):
-        raise InputError("drag_Nm", f"must be finite, got {p.drag_Nm!r}")
     for name in ("sleeve_mass_kg", "ring_mass_kg", "pitch_radius_m", "half_width_m",
                  "oil_viscosity_Pa_s", "film_min_m", "t_max_s"):
         require_positive(name, getattr(p, name))
@@ -148,39 +153,43 @@ def validate(p: ShiftParameters) -> ShiftParameters:
 
 
 def from_catalog(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
-                 inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, initial_force_N=None,
-                 half_angle_rad=None, stribeck: bool = False, oil_film: bool = True,
-                 detent: bool = True, **fields) -> ShiftParameters:
+                 inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, drag_side=None,
+                 initial_force_N=None, half_angle_rad=None, stribeck: bool = False,
+                 oil_film: bool = True, detent: bool = True, **fields) -> ShiftParameters:
     """Parameters of one catalog synchronizer at its Table 3.1 conditions.
 
-    The keyword overrides mirror :func:`synchrofem.synctime.evaluate`; ``oil_film=False``
-    removes the squeeze film and the viscous torque, ``detent=False`` the strut detents
-    (no spring, the struts stay behind), ``fields`` set any other :class:`ShiftParameters`
-    field.
+    The operating-condition overrides are those of :func:`synchrofem.conditions.resolve`
+    (shared with :func:`synchrofem.synctime.evaluate`); ``oil_film=False`` removes the squeeze
+    film and the viscous torque, ``detent=False`` the strut detents (no spring, the struts stay
+    behind), ``fields`` set any other :class:`ShiftParameters` field.
     """
+    c = resolve(synchronizer, mu=mu, force_N=force_N, ramp_s=ramp_s, inertia_kgm2=inertia_kgm2,
+                delta_omega_rpm=delta_omega_rpm, drag_Nm=drag_Nm, drag_side=drag_side,
+                initial_force_N=initial_force_N, half_angle_rad=half_angle_rad,
+                warn_self_locking=False).scalar()
     syn = catalog.load(synchronizer)
     tc = syn.test
     a = syn.a
-    pick = (lambda v, d: d if v is None else v)
     rings = [q for q in syn.parts if q.key.startswith("ring")]
     p = ShiftParameters(
         synchronizer=synchronizer,
         mean_radii_m=tuple(c.mean_radius_m for c in syn.cones),
-        half_angle_rad=pick(half_angle_rad, a("cone_half_angle")),
+        half_angle_rad=c.half_angle_rad,
         half_width_m=0.5 * a("cone_face_width"),
-        mu=float(pick(mu, tc.friction_coefficient)),
+        mu=c.mu,
         stribeck=bool(stribeck),
         mu_viscous_ratio=a("stribeck_mu_viscous_ratio"),
         stribeck_s1=a("stribeck_s1"), stribeck_s2=a("stribeck_s2"),
-        initial_force_N=float(pick(initial_force_N, a("initial_force"))),
-        force_N=float(pick(force_N, tc.applied_force_N)),
-        ramp_s=float(pick(ramp_s, tc.ramp_time_s)),
+        initial_force_N=c.initial_force_N,
+        force_N=c.force_N,
+        ramp_s=c.ramp_s,
         input_speed_rad_s=tc.input_speed_rpm * RPM_TO_RAD_S,
-        delta_omega_rad_s=float(pick(delta_omega_rpm, tc.delta_omega_rpm)) * RPM_TO_RAD_S,
-        applied_inertia_kgm2=float(pick(inertia_kgm2, tc.applied_inertia_kgm2)),
+        delta_omega_rad_s=float(c.delta_omega_rad_s),
+        applied_inertia_kgm2=c.inertia_kgm2,
         clutch_body_inertia_kgm2=syn.part("clutch_body").inertia_kgm2[0],
         ring_inertia_kgm2=sum(q.inertia_kgm2[0] * q.count for q in rings),
-        drag_Nm=float(pick(drag_Nm, a("drag_torque"))),
+        drag_Nm=c.drag_Nm,
+        drag_side=c.drag_side,
         sleeve_mass_kg=syn.part("sleeve").mass_kg,
         struts_mass_kg=syn.part("detent").mass_kg * syn.n_strut_detents,
         ring_mass_kg=sum(q.mass_kg * q.count for q in rings),

@@ -176,11 +176,11 @@ def _late_axial(t, y, mode: Mode, p: ShiftParameters) -> Axial:
         ax, tg, k = fz.chamfer_factors(p)
         g = ax / tg
         s = _index_direction(mode, p)
-        drive = F - fd + g * s * p.drag_Nm / p.pitch_radius_m
+        drive = F - fd + g * s * p.slip_torque_Nm / p.pitch_radius_m
         a = drive / (m + g * J * k / p.pitch_radius_m)
         if y[VS] <= 0.0 and a < 0.0:
             a = 0.0
-        N = (J * k * a - s * p.drag_Nm) / (tg * p.pitch_radius_m)
+        N = (J * k * a - s * p.slip_torque_Nm) / (tg * p.pitch_radius_m)
         Tch = s * N * tg * p.pitch_radius_m
     else:
         a = (F - fd) / m
@@ -219,14 +219,14 @@ def rhs(t, y, mode: Mode, p: ShiftParameters) -> list[float]:
             _, _, k = fz.chamfer_factors(p)
             dw = _index_direction(mode, p) * k * ax.acc[SLEEVE]
         else:
-            dw = p.drag_Nm / ax.inertia_kgm2
-        dy[WD] = p.drag_Nm * w if mode.chamfer != "engaged" else 0.0
+            dw = p.slip_torque_Nm / ax.inertia_kgm2
+        dy[WD] = p.slip_torque_Nm * w if mode.chamfer != "engaged" else 0.0
         dy[WC] = ax.chamfer_torque_Nm * w
     elif mode.slipping:
         tc = cone_torque(t, y, mode, p, ax)
-        dw = (p.drag_Nm - tc) / p.output_inertia_kgm2
+        dw = (p.slip_torque_Nm - tc) / p.output_inertia_kgm2
         dy[EF] = tc * w
-        dy[WD] = p.drag_Nm * w
+        dy[WD] = p.slip_torque_Nm * w
     else:
         dw = 0.0  # synchronized during pre-synchronization: output follows the hub
     dy[W] = dw

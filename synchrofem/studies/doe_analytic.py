@@ -23,16 +23,18 @@ import json
 from pathlib import Path
 
 from synchrofem import reference
+from synchrofem.conditions import cone_angle_levels
 from synchrofem.doe.analysis import analyze
 from synchrofem.doe.coding import factors_from_catalog
 from synchrofem.doe.designs import thesis_design
 from synchrofem.doe.desirability import optimize_desirability, parse_goal
 from synchrofem.doe.plots import draw_plots
 from synchrofem.doe.report import write_report
-from synchrofem.doe.runner import AnalyticModel, cone_angle_levels, results_table, run_design
+from synchrofem.doe.runner import results_table, run_design
 from synchrofem.doe.table import write_table
 from synchrofem.errors import InputError
 from synchrofem.store import atomic_write_json, atomic_write_text
+from synchrofem.synctime import AnalyticModel
 
 RESPONSES = ["Ts_s", "Cp_MPa", "ALLFD_J"]
 
