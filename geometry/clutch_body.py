@@ -56,7 +56,8 @@ def profile(p: ClutchBodyParams, detail: str) -> Profile:
                    ((xe, cone_r(p, xe)), "cone_relief"), ((xe, rs), "cone_shoulder"),
                    ((p.x_web_m, rs), "web_face"),
                    ((p.x_web_m, p.dog_root_r_m), "dog_bore"),
-                   ((p.x_dog_m, p.dog_root_r_m), "dog_chamfers" if detail == "axisym" else "dog_front"),
+                   ((p.x_dog_m, p.dog_root_r_m),
+                    "dog_chamfers" if detail == "axisym" else "dog_front"),
                    ((p.x_dog_m, top), "dog_flanks" if detail == "axisym" else "dog_root"),
                    ((p.x_back_m, top), "back"), ((p.x_back_m, p.bore_r_m), "bore"))
 
@@ -73,7 +74,8 @@ def build(p: ClutchBodyParams, detail: str) -> occ.Built:
         vol = occ.fuse(vol, teeth)
         rules += occ.tooth_rules(p.x_dog_m, p.x_back_m, p.dog_root_r_m, p.dog_tip_r_m, "dog",
                                "dog_chamfers")
-        rules += [("dog_tips", occ.cylinder_at_r(p.dog_tip_r_m)), ("back", occ.plane_at_x(p.x_back_m))]
+        rules += [("dog_tips", occ.cylinder_at_r(p.dog_tip_r_m)),
+                  ("back", occ.plane_at_x(p.x_back_m))]
         # underside of the cantilevered teeth ahead of the web (axisym: the band's bore)
         rules.append(("dog_bore", lambda f: f.kind == "Cylinder"
                       and bool(np.all(np.abs(f.r - p.dog_root_r_m) < occ.TOL))

@@ -34,7 +34,8 @@ class DetentParams:
 def build(p: DetentParams, detail: str) -> occ.Built:
     r0 = p.strut_r_m - p.height_m / 2
     top = p.strut_r_m + p.height_m / 2
-    box = occ.occ.addBox(p.x_m - p.length_m / 2, r0, -p.width_m / 2, p.length_m, p.height_m, p.width_m)
+    box = occ.occ.addBox(p.x_m - p.length_m / 2, r0, -p.width_m / 2, p.length_m, p.height_m,
+                         p.width_m)
     hole = occ.occ.addCylinder(p.x_m, p.seat_bottom_r_m, 0, 0, top - p.seat_bottom_r_m + 1e-3, 0,
                              p.seat_radius_m)
     strut = occ.cut(box, [hole])
@@ -55,7 +56,8 @@ def build(p: DetentParams, detail: str) -> occ.Built:
         ("seat", lambda f: f.kind == "Cylinder"),
         ("slot_faces", lambda f: f.kind == "Plane" and abs(local(f)[2]) > 0.99),
         ("ends", lambda f: f.kind == "Plane" and abs(local(f)[0]) > 0.99),
-        ("top", lambda f: f.kind == "Plane" and abs(local(f)[1]) > 0.99 and f.r.min() > p.strut_r_m),
+        ("top", lambda f: f.kind == "Plane" and abs(local(f)[1]) > 0.99
+         and f.r.min() > p.strut_r_m),
         ("bottom", lambda f: f.kind == "Plane" and abs(local(f)[1]) > 0.99),
     ]
     surfaces = occ.name_surfaces([strut], p.key, rules)

@@ -188,7 +188,8 @@ def profile_rules(profile: Profile, tol: float = TOL) -> list[Rule]:
     for a, b, name in profile.edges():
         if name is None:
             continue
-        rules.append((name, lambda f, a=a, b=b: bool(np.all(point_on_segment(f.x, f.r, a, b, tol)))))
+        rules.append((name, lambda f, a=a, b=b:
+                      bool(np.all(point_on_segment(f.x, f.r, a, b, tol)))))
     return rules
 
 

@@ -41,7 +41,8 @@ def profile(p: SleeveParams, detail: str) -> Profile:
     segs = [((a, inner), "spline_flanks" if detail == "axisym" else "spline_root")]
     if detail == "axisym" and p.groove_vertex_r_m > inner:
         h = (p.groove_vertex_r_m - inner) * math.tan(p.groove_half_angle_rad)
-        segs += [((p.x_m - h, inner), "detent_groove"), ((p.x_m, p.groove_vertex_r_m), "detent_groove"),
+        segs += [((p.x_m - h, inner), "detent_groove"),
+                 ((p.x_m, p.groove_vertex_r_m), "detent_groove"),
                  ((p.x_m + h, inner), "spline_flanks")]
     segs += [((b, inner), "dog_chamfers" if detail == "axisym" else "face_out"),
              ((b, p.outer_r_m), "outer"), ((fb, p.outer_r_m), "fork_groove"),
@@ -70,7 +71,8 @@ def build(p: SleeveParams, detail: str) -> occ.Built:
         gv = (p.x_m, p.groove_vertex_r_m)
         gb = (p.x_m + h, p.tip_r_m - 1e-3)
         rules.append(("detent_groove", lambda f: bool(np.all(
-            point_on_segment(f.x, f.r, ga, gv, occ.TOL) | point_on_segment(f.x, f.r, gv, gb, occ.TOL)))))
+            point_on_segment(f.x, f.r, ga, gv, occ.TOL)
+            | point_on_segment(f.x, f.r, gv, gb, occ.TOL)))))
         rules += occ.tooth_rules(a, b, p.tip_r_m, p.root_r_m, "spline", "dog_chamfers")
         rules.append(("spline_tips", occ.cylinder_at_r(p.tip_r_m)))
     occ.occ.synchronize()

@@ -49,7 +49,8 @@ def _raw():
 
 
 def _parse(raw):
-    materials = catalog.parse_materials(tomllib.loads((catalog.DATA / "materials.toml").read_text()))
+    materials = catalog.parse_materials(
+        tomllib.loads((catalog.DATA / "materials.toml").read_text()))
     shafts = catalog.parse_shafts(tomllib.loads((catalog.DATA / "shafts.toml").read_text()))
     return catalog.parse_synchronizer(raw, "sc74.toml", materials, shafts,
                                       catalog.load_assumptions("SC-74"))

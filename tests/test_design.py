@@ -11,14 +11,16 @@ from synchrofem.errors import PhysicsWarning
 
 def test_cone_torque_closed_form_and_sum_over_cones():
     a = math.radians(6.5)
-    assert design.cone_torque(1000.0, 0.1, 0.037, a) == pytest.approx(0.1 * 1000 * 0.037 / math.sin(a))
+    assert design.cone_torque(1000.0, 0.1, 0.037, a) == pytest.approx(
+        0.1 * 1000 * 0.037 / math.sin(a))
     three = design.cone_torque(1000.0, 0.1, [0.045, 0.0475, 0.05], a)
     assert three == pytest.approx(sum(design.cone_torque(1000.0, 0.1, r, a)
                                       for r in (0.045, 0.0475, 0.05)))
     # width correction of eq. 3.44 -> 1 as b -> 0, and > 1 otherwise
     assert design.cone_torque(1000, 0.1, 0.037, a, face_width_m=1e-9) == pytest.approx(
         design.cone_torque(1000, 0.1, 0.037, a), rel=1e-12)
-    # uniform pressure on a face of generatrix length w: int r^2 ds / (R int ds) = 1 + (w sin a / R)^2 / 12
+    # uniform pressure on a face of generatrix length w:
+    # int r^2 ds / (R int ds) = 1 + (w sin a / R)^2 / 12
     w, R = 0.01, 0.037
     s = np.linspace(-w / 2, w / 2, 20001)
     r = R + s * math.sin(a)
@@ -39,7 +41,8 @@ def test_index_torque_from_force_balance():
 def test_breakthrough_load():
     th, mu = math.radians(40), 0.1
     N_sp = 50.0
-    # force balance of the ball on the flank: F = N (sin th + mu cos th), F_sp = N (cos th - mu sin th)
+    # force balance of the ball on the flank:
+    # F = N (sin th + mu cos th), F_sp = N (cos th - mu sin th)
     N = N_sp / (math.cos(th) - mu * math.sin(th))
     assert design.detent_fork_force(N_sp, th, mu) == pytest.approx(
         N * (math.sin(th) + mu * math.cos(th)))

@@ -137,7 +137,8 @@ def test_desirability_goals_and_optimum():
     a = analyze(_synthetic(names, noise=0.0), names, "y", model="quadratic")
     # maximize y = 5 + 2A - B + 0.5AB + 0.8C^2 on the cube: A=+1, B=-1, C=+-1 -> 8.3
     opt = optimize_desirability({"y": a}, [Goal("y", "maximize", 0.0, 8.3)], n_starts=4)
-    assert opt.responses["y"] == pytest.approx(8.3, abs=1e-3) and opt.D == pytest.approx(1, abs=1e-3)
+    assert opt.responses["y"] == pytest.approx(8.3, abs=1e-3)
+    assert opt.D == pytest.approx(1, abs=1e-3)
     with pytest.raises(InputError):
         Goal("y", "target", 0, 1, target=2)
 

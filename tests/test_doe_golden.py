@@ -9,7 +9,6 @@ truncated (both stated per check).
 
 from __future__ import annotations
 
-import csv
 import math
 
 import numpy as np
@@ -33,8 +32,7 @@ def table():
 @pytest.fixture(scope="module")
 def printed():
     """Table -> {stat: printed text} from anova_fit_statistics.csv."""
-    with reference.path("anova_fit_statistics.csv").open(newline="") as f:
-        return {r["table"]: r for r in csv.DictReader(f)}
+    return {r["table"]: r for r in reference.rows("anova_fit_statistics.csv")}
 
 
 def decimals(text: str) -> int:
@@ -72,7 +70,8 @@ def fit(table, response, lam, model):
 
 def check_stats(a, row, skip=()):
     got = a.fit.fit_statistics()
-    bad = {k: (got[k], row[k]) for k in STAT_KEYS if k not in skip and not rounds_to(got[k], row[k])}
+    bad = {k: (got[k], row[k]) for k in STAT_KEYS
+           if k not in skip and not rounds_to(got[k], row[k])}
     assert not bad, bad
 
 

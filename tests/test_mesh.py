@@ -153,7 +153,8 @@ def test_cli_mesh_writes_all_formats(tmp_path, capsys):
                  "--out", str(out), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     for k in ("msh", "vtu", "inp", "mass_properties"):
-        assert (out / f"mesh.{k}" if k != "mass_properties" else out / "mass_properties.json").exists()
+        name = f"mesh.{k}" if k != "mass_properties" else "mass_properties.json"
+        assert (out / name).exists()
     mp = json.loads((out / "mass_properties.json").read_text())
     assert mp[0]["name"] == "detent1" and mp[0]["thesis_part"] == "strut detent (each)"
     assert info["quality"]["n_tetra"] > 0

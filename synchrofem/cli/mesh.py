@@ -30,10 +30,12 @@ def register(sub):
     p = sub.add_parser("mesh", help="mesh a part or an assembly (gmsh, tetra10)")
     _add_common(p)
     g = p.add_mutually_exclusive_group(required=True)
-    g.add_argument("--part", help="sleeve|hub|detent1..|ring1..|clutch_body|input_shaft|output_shaft")
+    g.add_argument("--part",
+                   help="sleeve|hub|detent1..|ring1..|clutch_body|input_shaft|output_shaft")
     g.add_argument("--assembly", choices=("neutral", "engaged"))
     p.add_argument("--backlash", default="nom", choices=("min", "nom", "max"))
-    p.add_argument("--shafts", default=None, help="assembly: add the Table 3.6 shafts (e.g. Lmax-Dmin) as beam lines")
+    p.add_argument("--shafts", default=None,
+                   help="assembly: add the Table 3.6 shafts (e.g. Lmax-Dmin) as beam lines")
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--render", action="store_true", help="also write mesh.png")
     p.add_argument("--json", action="store_true", help="print paths, counts and quality as JSON")
@@ -46,7 +48,8 @@ def register(sub):
                         "when it exists; repeatable)")
     d.set_defaults(func=run_defaults)
 
-    r = sub.add_parser("mesh-report", help="mass properties vs Table 3.3 (CSV, Markdown) and renders")
+    r = sub.add_parser("mesh-report",
+                       help="mass properties vs Table 3.3 (CSV, Markdown) and renders")
     r.add_argument("--out", type=Path, default=Path("results/geometry"))
     r.add_argument("--detail", default="axisym", choices=("axisym", "full"))
     r.add_argument("--no-render", action="store_true")
@@ -81,7 +84,8 @@ def run_mesh(args) -> int:
         print(json.dumps(info, indent=1))
     else:
         q = res.quality
-        print(f"{q['n_nodes']} nodes, {q['n_tetra']} tetra10, min SICN {q['min_sicn']:.3f} -> {args.out}")
+        print(f"{q['n_nodes']} nodes, {q['n_tetra']} tetra10, min SICN {q['min_sicn']:.3f} "
+              f"-> {args.out}")
     return 0
 
 

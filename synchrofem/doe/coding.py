@@ -69,7 +69,8 @@ def decode(z, factor: Factor) -> np.ndarray:
 
 
 def letters(n: int) -> list[str]:
-    """Design-Expert factor letters A, B, ..., Z, AA, AB, ... (I is skipped, as Design-Expert does)."""
+    """Design-Expert factor letters A, B, ..., Z, AA, AB, ... (I is skipped, as Design-Expert
+    does)."""
     alphabet = list("ABCDEFGHJKLMNOPQRSTUVWXYZ")
     out = []
     for i in range(n):

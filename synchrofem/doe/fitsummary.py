@@ -4,7 +4,8 @@ statistics for the mean, linear, 2FI, quadratic and cubic models, and the sugges
 Sequential SS of a model = residual SS of the previous model - its own residual SS, tested
 against its own residual mean square. A model is *aliased* when its matrix is rank-deficient or
 it has more coefficients than distinct runs (the cubic of a central composite design).
-A model that fits exactly ends the sequence. Suggested: the highest-order non-aliased model whose sequential p-value is below ``alpha``
+A model that fits exactly ends the sequence. Suggested: the highest-order non-aliased model
+whose sequential p-value is below ``alpha``
 (Design-Expert's rule; the pure-error lack-of-fit test is reported but, with deterministic
 simulations, pure error is zero and the test is undefined).
 """

@@ -71,7 +71,8 @@ def equation_markdown(a) -> str:
 
 def fit_summary_markdown(a) -> str:
     fs = a.fit_summary
-    lines = ["| Model | terms | seq. p | lack-of-fit p | Std. Dev. | R2 | adj R2 | pred R2 | PRESS |"
+    lines = ["| Model | terms | seq. p | lack-of-fit p | Std. Dev. | R2 | adj R2 | pred R2 "
+             "| PRESS |"
              " |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in fs.rows:
         tag = "Aliased" if r.aliased else ("Suggested" if r.model == fs.suggested else "")

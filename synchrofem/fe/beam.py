@@ -30,7 +30,8 @@ class Section:
     shear_coefficient: float
 
 
-def hollow_circle(outer_diameter_m: float, inner_diameter_m: float, poisson_ratio: float) -> Section:
+def hollow_circle(outer_diameter_m: float, inner_diameter_m: float,
+                  poisson_ratio: float) -> Section:
     require_positive("outer_diameter_m", outer_diameter_m, "m")
     require_nonnegative("inner_diameter_m", inner_diameter_m, "m")
     if inner_diameter_m >= outer_diameter_m:

@@ -33,7 +33,8 @@ def run(inp: Path, timeout_s: float = 3600) -> tuple[np.ndarray, float, int]:
         raise FileNotFoundError("ccx not on PATH")
     t0 = time.perf_counter()
     timer = shutil.which("time") or "/usr/bin/time"
-    cmd = [timer, "-f", "%M", exe, "-i", inp.stem] if Path(timer).exists() else [exe, "-i", inp.stem]
+    cmd = ([timer, "-f", "%M", exe, "-i", inp.stem] if Path(timer).exists()
+           else [exe, "-i", inp.stem])
     proc = subprocess.run(cmd, cwd=inp.parent, capture_output=True, text=True, timeout=timeout_s)
     wall = time.perf_counter() - t0
     rss = int(proc.stderr.strip().splitlines()[-1]) if cmd[0] == timer else -1

@@ -290,7 +290,8 @@ def read_inp(path) -> InpModel:
     for ctype, rows in elems.items():
         cells.append((ctype, np.array([[index[n] for n in r] for _, r in rows], dtype=np.int64)))
         tags.append(np.array([elem_tag.get(e, 0) for e, _ in rows], dtype=np.int64))
-    node_sets = {alias.get(k[:-2] if k.endswith("_N") else k, k): np.array([index[n] for n in v if n in index], dtype=np.int64)
+    node_sets = {alias.get(k[:-2] if k.endswith("_N") else k, k):
+                 np.array([index[n] for n in v if n in index], dtype=np.int64)
                  for k, v in nsets.items()}
     mesh = meshio.Mesh(points, cells, cell_data={"gmsh:physical": tags}, field_data=field_data)
     return InpModel(mesh, materials, node_sets, nfreq)

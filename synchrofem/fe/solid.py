@@ -141,7 +141,8 @@ def _skfem_mesh(points: np.ndarray, conn: np.ndarray, order: int):
     doflocs = m2.doflocs.copy()
     nv = len(verts)
     doflocs[:, nv:nv + len(edge_nodes)] = points[edge_nodes].T
-    m2 = MeshTet2(np.ascontiguousarray(doflocs), np.ascontiguousarray(m2.t))  # re-run the constructor with curved mid-edge positions
+    # re-run the constructor with the curved mid-edge positions
+    m2 = MeshTet2(np.ascontiguousarray(doflocs), np.ascontiguousarray(m2.t))
     return m2, np.concatenate([verts, edge_nodes])
 
 

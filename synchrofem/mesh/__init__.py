@@ -148,7 +148,8 @@ def _mesh_params(label, parts, detail, size, syn, extra=None, clearance_check=No
     props = part_mass_properties(mesh, syn, materials)
     for e in props:
         if e["mass_kg"] <= 0 or e["min_detJ"] <= 0:
-            raise build.MeshError(e["name"], "non-positive volume or Jacobian (node order / geometry)")
+            raise build.MeshError(e["name"],
+                                  "non-positive volume or Jacobian (node order / geometry)")
     lumped = ({"point:applied_inertia": {"inertia_kgm2": syn.test.applied_inertia_kgm2}}
               if "point:applied_inertia" in mesh.field_data else {})
     os.replace(tmp, msh)

@@ -108,8 +108,9 @@ def generate(part: str, size: float, refine: list[int]) -> list[str]:
     """Second-order tetrahedra; raises MeshError naming ``part`` on any gmsh failure.
 
     Linear Delaunay mesh with gmsh's default tet optimiser, then (only for volumes whose
-    worst linear element is below 1.5 ``MIN_SICN``) Netgen's optimiser; second order on the curved geometry, then (only
-    where a curved element is below the threshold) gmsh's elastic high-order curving and, if
+    worst linear element is below 1.5 ``MIN_SICN``) Netgen's optimiser; second order on the
+    curved geometry, then (only where a curved element is below the threshold) gmsh's elastic
+    high-order curving and, if
     still needed, its high-order optimiser. Returns the passes run, e.g. ["Netgen:3",
     "HighOrderElastic:5"] (``volume`` tags), for the quality report."""
     # single-threaded meshing: gmsh's multi-threaded 2D meshing changes node counts from run

@@ -56,7 +56,8 @@ def occ_mass_properties(syn: Synchronizer, key: str, detail: str = "axisym") -> 
         mass = ixx = 0.0
         for name, vols in built.volumes.items():
             k = name[5:]
-            mat = params.BALL_MATERIAL if k.endswith("_ball") else syn.part(params.thesis_key(k)).material
+            mat = (params.BALL_MATERIAL if k.endswith("_ball")
+                   else syn.part(params.thesis_key(k)).material)
             rho = syn.materials[mat].density_kg_m3
             for v in vols:
                 vol = gmsh.model.occ.getMass(3, v)

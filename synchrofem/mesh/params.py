@@ -114,7 +114,8 @@ def layout(syn: Synchronizer, backlash: str = "nom") -> Layout:
     return Layout(n_teeth=n, chamfer=a("blocker_chamfer_angle"), r_st=r_st, r_ht=r_st + h,
                   r_hr=r_st - c, r_sr=r_st + h + c, t_spline=t, t_ring=t_ring,
                   alpha=a("cone_half_angle"),
-                  cone_r=tuple(sorted((d / 2 for d in syn.test.cone_mean_diameters_m), reverse=True)),
+                  cone_r=tuple(sorted((d / 2 for d in syn.test.cone_mean_diameters_m),
+                                      reverse=True)),
                   x_front=x_front, x_cc=x_cc, x_cs=x_cc - b / 2, x_ce=x_cc + b / 2,
                   strut_r=math.hypot(d1[1], d1[2]), ball_r=ball_r, ball_radius=ball_radius,
                   angles=angles, sleeve_width=sw, cone_gap=gap)
@@ -177,7 +178,8 @@ def sleeve_params(syn: Synchronizer, L: Layout | None = None, x_m: float = 0.0) 
           f"the detent groove vertex {vertex * 1e3:.2f} mm cuts through the spline root")
     return SleeveParams(key="sleeve", width_m=L.sleeve_width, tip_r_m=L.r_st, root_r_m=L.r_sr,
                         eq_r_m=_eq_int(L.r_sr, L.r_st, L.n_teeth, L.t_spline), outer_r_m=ro,
-                        n_teeth=L.n_teeth, tooth_thickness_m=L.t_spline, chamfer_angle_rad=L.chamfer,
+                        n_teeth=L.n_teeth, tooth_thickness_m=L.t_spline,
+                        chamfer_angle_rad=L.chamfer,
                         fork_groove_width_m=fw, fork_groove_depth_m=fd, groove_vertex_r_m=vertex,
                         groove_half_angle_rad=theta, x_m=x_m)
 
@@ -242,7 +244,8 @@ def clutch_body_params(syn: Synchronizer, L: Layout | None = None) -> ClutchBody
     _need("clutch_body", "cbr_bore_radius", 0 < bore < r_nose - 1e-3,
           f"{bore * 1e3:.2f} mm must be below the cone nose radius {r_nose * 1e3:.2f} mm - 1 mm")
     _need("clutch_body", "blocker_dog_gap", x_dog < x_web,
-          f"the dog teeth ({x_dog * 1e3:.2f} mm) must start ahead of the web ({x_web * 1e3:.2f} mm)")
+          f"the dog teeth ({x_dog * 1e3:.2f} mm) must start ahead of the web "
+          f"({x_web * 1e3:.2f} mm)")
     _need("clutch_body", "cbr_length", x_back > max(x_web, x_dog + dog_len) + 1e-3,
           f"{a('cbr_length') * 1e3:.2f} mm is too short for the web and the dog teeth")
     relief = a("cbr_cone_relief")
@@ -265,10 +268,12 @@ def detent_params(syn: Synchronizer, k: int, L: Layout | None = None,
     L = L or layout(syn)
     a = syn.a
     key = f"detent{k}"
-    _need(key, "detent", 1 <= k <= syn.n_strut_detents, f"{syn.name} has detents 1..{syn.n_strut_detents}")
+    _need(key, "detent", 1 <= k <= syn.n_strut_detents,
+          f"{syn.name} has detents 1..{syn.n_strut_detents}")
     s = strut_geometry(syn, L)
     length = a("hub_width") - 2 * a("detent_strut_end_clearance")
-    _need(key, "detent_strut_end_clearance", length > 2e-3, f"leaves a strut of {length * 1e3:.2f} mm")
+    _need(key, "detent_strut_end_clearance", length > 2e-3,
+          f"leaves a strut of {length * 1e3:.2f} mm")
     return DetentParams(key=key, angle_rad=L.angles[k - 1], strut_r_m=L.strut_r, length_m=length,
                         height_m=s["height"], width_m=s["width"], ball_r_m=L.ball_r - ball_drop_m,
                         ball_radius_m=L.ball_radius,
@@ -279,7 +284,8 @@ def detent_params(syn: Synchronizer, k: int, L: Layout | None = None,
 def shaft_params(syn: Synchronizer, which: str, config: str = "Lmax-Dmin",
                  model: str = "beam") -> ShaftParams:
     if config not in syn.shafts:
-        raise InputError("shaft", f"unknown shaft configuration {config!r}; known: {sorted(syn.shafts)}")
+        raise InputError("shaft", f"unknown shaft configuration {config!r}; "
+                         f"known: {sorted(syn.shafts)}")
     if model not in ("beam", "solid"):
         raise InputError("shaft_model", f"must be beam|solid, got {model!r}")
     s = syn.shafts[config]
@@ -352,5 +358,6 @@ def assembly_params(syn: Synchronizer, state: str = "neutral", backlash: str = "
     parts += [ring_params(syn, k, L, dx=dxs[k - 1]) for k in range(1, nc + 1)]
     parts.append(cb)
     if shafts:
-        parts += [shaft_params(syn, w, shafts, shaft_model) for w in ("input_shaft", "output_shaft")]
+        parts += [shaft_params(syn, w, shafts, shaft_model)
+                  for w in ("input_shaft", "output_shaft")]
     return AssemblyParams(name=syn.name, parts=tuple(parts), state=state, backlash=backlash)

@@ -3,8 +3,6 @@ assemblies (neutral, nominal backlash) vs Table 3.3; CSV + Markdown table + PNG 
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 
 from synchrofem import catalog
@@ -13,6 +11,7 @@ from synchrofem.mesh.params import part_keys
 from synchrofem.mesh.render import part_submesh
 from synchrofem.mesh.render import render as draw
 from synchrofem.store import atomic_write_text
+from synchrofem.table import write_rows
 
 FIELDS = ("synchronizer", "name", "thesis_part", "material", "confidence", "mass_kg",
           "thesis_mass_kg", "mass_dev_pct", "Ixx_kgm2", "thesis_Ixx_kgm2", "Ixx_dev_pct",
@@ -35,24 +34,22 @@ def rows(detail: str = "axisym"):
 
 
 def markdown(rs) -> str:
-    lines = ["| synchronizer | part | material | conf. | mass kg (thesis) | dev % | Ixx 1e-3 kg m^2 (thesis) | dev % | Iyy 1e-3 kg m^2 (thesis) | dev % |",
+    lines = ["| synchronizer | part | material | conf. | mass kg (thesis) | dev % "
+             "| Ixx 1e-3 kg m^2 (thesis) | dev % | Iyy 1e-3 kg m^2 (thesis) | dev % |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rs:
         lines.append(f"| {r['synchronizer']} | {r['name']} | {r['material']} | {r['confidence']} | "
                      f"{r['mass_kg']:.4g} ({r['thesis_mass_kg']:.4g}) | {r['mass_dev_pct']:+.1f} | "
-                     f"{r['Ixx_kgm2'] * 1e3:.4g} ({r['thesis_Ixx_kgm2'] * 1e3:.4g}) | {r['Ixx_dev_pct']:+.1f} | "
-                     f"{r['Iyy_kgm2'] * 1e3:.4g} ({r['thesis_Iyy_kgm2'] * 1e3:.4g}) | {r['Iyy_dev_pct']:+.1f} |")
+                     f"{r['Ixx_kgm2'] * 1e3:.4g} ({r['thesis_Ixx_kgm2'] * 1e3:.4g}) | "
+                     f"{r['Ixx_dev_pct']:+.1f} | "
+                     f"{r['Iyy_kgm2'] * 1e3:.4g} ({r['thesis_Iyy_kgm2'] * 1e3:.4g}) | "
+                     f"{r['Iyy_dev_pct']:+.1f} |")
     return "\n".join(lines) + "\n"
 
 
 def write_report(out: Path, detail: str = "axisym", render: bool = True) -> list[Path]:
     rs = rows(detail)
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=FIELDS)
-    w.writeheader()
-    for r in rs:
-        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-    paths = [atomic_write_text(out / f"mass_properties_{detail}.csv", buf.getvalue()),
+    paths = [write_rows(out / f"mass_properties_{detail}.csv", FIELDS, rs),
              atomic_write_text(out / f"mass_properties_{detail}.md", markdown(rs))]
     if render:
         paths += renders(out, detail)

@@ -3,8 +3,9 @@ units, reconstructions and gaps). These are the numbers synchrofem is compared a
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
+
+from synchrofem.table import read_rows
 
 FOLDER = Path(__file__).parent
 
@@ -20,8 +21,7 @@ def path(name: str) -> Path:
 
 def rows(name: str) -> list[dict[str, str]]:
     """The rows of a reference CSV as dicts of strings."""
-    with path(name).open(newline="") as f:
-        return list(csv.DictReader(f))
+    return read_rows(path(name))
 
 
 def reported_sync_times() -> list[tuple[str, str, float]]:

@@ -8,8 +8,6 @@ phase boundaries, friction energy, energy balance).
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -22,6 +20,7 @@ from synchrofem.errors import InputError, warn
 from synchrofem.shift import forces as fz
 from synchrofem.shift import phases as ph
 from synchrofem.shift.bodies import ShiftParameters
+from synchrofem.table import csv_text
 
 MAX_SEGMENTS = 400
 
@@ -63,12 +62,7 @@ class ShiftResult:
 
     def to_csv(self) -> str:
         s = self.series
-        buf = io.StringIO()
-        w = csv.writer(buf)
-        w.writerow(SERIES_COLUMNS)
-        for row in zip(*(s[k] for k in SERIES_COLUMNS)):
-            w.writerow([f"{v:.10g}" for v in row])
-        return buf.getvalue()
+        return csv_text(SERIES_COLUMNS, zip(*(s[k] for k in SERIES_COLUMNS)))
 
     # -- summary -------------------------------------------------------------------------------
     def event_time(self, name: str) -> float:

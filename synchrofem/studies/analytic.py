@@ -20,11 +20,9 @@ from synchrofem.plotting import plt
 from synchrofem.store import (
     atomic_savefig,
     atomic_write_json,
-    atomic_write_text,
-    csv_text,
-    read_csv,
 )
 from synchrofem.synctime import evaluate
+from synchrofem.table import read_rows, write_rows
 
 
 def conditions_rows(names: list[str]) -> list[list]:
@@ -47,24 +45,24 @@ def comparison_rows(names: list[str]) -> list[list]:
 def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     names = config.get("synchronizers", ["SC-74", "DC-170", "TC-100"])
     conditions = conditions_rows(names)
-    atomic_write_text(outdir / "conditions.csv", csv_text(
+    write_rows(outdir / "conditions.csv", 
         ["synchronizer", "sync_time_s", "limit_time_s", "regime", "friction_energy_J",
          "contact_pressure_MPa", "max_cone_torque_Nm", "lower_bound_sync_time_s"],
-        conditions))
+        conditions)
     comp = comparison_rows(names)
-    atomic_write_text(outdir / "comparison.csv", csv_text(
+    write_rows(outdir / "comparison.csv", 
         ["synchronizer", "thesis_source", "thesis_s", "synchrofem_analytic_s", "relative_error"],
-        comp))
+        comp)
 
     fits = {d: identify_cone_angle(drag_acts=d) for d in (False, True)}
     atomic_write_json(outdir / "identification.json",
                       {("drag_acts" if d else "drag_not_acting"): f.summary()
                        for d, f in fits.items()})
     f0 = fits[False]
-    atomic_write_text(outdir / "table_4_2_parity.csv", csv_text(
+    write_rows(outdir / "table_4_2_parity.csv", 
         ["std", "table_s", "model_s", "relative_error"],
         [[int(s), float(a), float(b), float(e)] for s, a, b, e in
-         zip(f0.std_order, f0.table_s, f0.model_s, f0.relative_error)]))
+         zip(f0.std_order, f0.table_s, f0.model_s, f0.relative_error)])
 
     sw = config.get("ramp_sweep", {})
     T = np.linspace(sw.get("ramp_time_min_s", 0.0), sw.get("ramp_time_max_s", 3.0),
@@ -74,8 +72,8 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         r = evaluate(n, ramp_s=T)
         for Ti, ti in zip(T, r.sync_time_s):
             sweep.append([n, float(Ti), float(ti), float(r.limit_time_s)])
-    atomic_write_text(outdir / "ramp_sweep.csv", csv_text(
-        ["synchronizer", "ramp_time_s", "sync_time_s", "limit_time_s"], sweep))
+    write_rows(outdir / "ramp_sweep.csv", 
+        ["synchronizer", "ramp_time_s", "sync_time_s", "limit_time_s"], sweep)
 
     summary = {
         "sync_time_s": {row[0]: row[1] for row in conditions},
@@ -94,7 +92,7 @@ def figures(outdir: Path) -> list[Path]:
 
 
     made = []
-    parity = read_csv(outdir / "table_4_2_parity.csv")
+    parity = read_rows(outdir / "table_4_2_parity.csv")
     ident = json.loads((outdir / "identification.json").read_text())["drag_not_acting"]
     t = np.array([float(r["table_s"]) for r in parity])
     m = np.array([float(r["model_s"]) for r in parity])
@@ -117,7 +115,7 @@ def figures(outdir: Path) -> list[Path]:
     made.append(atomic_savefig(fig, outdir / "table_4_2_parity.png", dpi=120))
     plt.close(fig)
 
-    sweep = read_csv(outdir / "ramp_sweep.csv")
+    sweep = read_rows(outdir / "ramp_sweep.csv")
     fig, ax = plt.subplots(figsize=(6, 4))
     for n in dict.fromkeys(r["synchronizer"] for r in sweep):
         rows = [r for r in sweep if r["synchronizer"] == n]

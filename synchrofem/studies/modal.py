@@ -43,11 +43,11 @@ from synchrofem.progress import Progress
 from synchrofem.store import (
     ResultStore,
     atomic_savefig,
-    atomic_write_csv,
     atomic_write_json,
     atomic_write_text,
     params_hash,
 )
+from synchrofem.table import write_rows
 
 
 # ---------------------------------------------------------------------------------------------
@@ -222,7 +222,9 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         errors += bool(res and res.get("error"))
         done += res is not None and not res.get("skipped")
         if bar:
-            bar.advance(note=f"{kind} {params.get('name', '')} {params.get('part') or params.get('state') or ''} {params.get('shafts') or ''}")
+            what = params.get("part") or params.get("state") or ""
+            bar.advance(note=f"{kind} {params.get('name', '')} {what} "
+                        f"{params.get('shafts') or ''}")
     models = None
     tables = write_tables(outdir, store, config)
     figs = figures(outdir)
@@ -279,17 +281,17 @@ def assembly_rows(rs):
 def write_tables(outdir: Path, store, config) -> dict:
     rs = _load_cases(outdir)
     conv = outdir / "convergence.csv"
-    atomic_write_csv(conv, ["synchronizer", "part", "size_mm", "dofs", "rigid_modes",
+    write_rows(conv, ["synchronizer", "part", "size_mm", "dofs", "rigid_modes",
                             "change_first_flexible", "residual_max"]
                      + [f"f{i}_hz" for i in range(1, 7)], convergence_rows(rs))
     asm = outdir / "assemblies.csv"
-    atomic_write_csv(asm, ["synchronizer", "state", "shafts", "size_mm", "dofs", "rigid_modes",
+    write_rows(asm, ["synchronizer", "state", "shafts", "size_mm", "dofs", "rigid_modes",
                            "allowed_rigid", "residual_max", "tie_mass_change", "mechanism"]
                      + [f"f{i}_hz" for i in range(1, 11)], assembly_rows(rs))
     ring = [[r["size_mm"], r["dofs"], r["first_flexible_hz"], r["closed_form_n2_hz"],
              r["residual_max"]] for r in sorted((r for r in rs if r["kind"] == "ring"),
                                                 key=lambda r: -r["size_mm"])]
-    atomic_write_csv(outdir / "ring.csv", ["size_mm", "dofs", "n2_hz", "closed_form_hz",
+    write_rows(outdir / "ring.csv", ["size_mm", "dofs", "n2_hz", "closed_form_hz",
                                            "residual_max"], ring)
     thesis = config.get("thesis_first_flexible_hz", {})
     comp = []

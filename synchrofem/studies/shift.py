@@ -22,10 +22,10 @@ from synchrofem.store import (
     atomic_savefig,
     atomic_write_json,
     atomic_write_text,
-    csv_text,
     params_hash,
 )
 from synchrofem.synctime import evaluate
+from synchrofem.table import write_rows
 
 VARIANTS = {"coulomb": False, "stribeck": True}
 
@@ -75,9 +75,9 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
             if bar:
                 bar.advance(note=f"{n} {v}")
     comp = comparison_rows(results)
-    atomic_write_text(outdir / "comparison.csv", csv_text(
+    write_rows(outdir / "comparison.csv", 
         ["synchronizer", "thesis_source", "thesis_s", "variant", "synchrofem_shift_s",
-         "relative_error", "synchrofem_analytic_s", "analytic_relative_error"], comp))
+         "relative_error", "synchrofem_analytic_s", "analytic_relative_error"], comp)
     summary = {
         "sync_time_s": {f"{n} {v}": s["sync_time_s"] for (n, v), s in results.items()},
         "phases": {f"{n} {v}": s["phases"] for (n, v), s in results.items()},
