@@ -156,8 +156,8 @@ def solve_modal_dense(system: System, n_modes: int | None = None, *, origin=None
         raise InputError("modes", f"must be in [1, {n}] for this system, got {n_modes}")
     lam, phi = sla.eigh(Kr, Mr, subset_by_index=(0, k - 1))
     nk, nm = np.linalg.norm(Kr, 2), np.linalg.norm(Mr, 2)
-    eta = (np.linalg.norm(Kr @ phi - Mr @ phi * lam, axis=0)
-           / ((nk + np.abs(lam) * nm) * np.linalg.norm(phi, axis=0)))
+    scale = (nk + np.abs(lam) * nm) * np.linalg.norm(phi, axis=0)
+    eta = np.linalg.norm(Kr @ phi - Mr @ phi * lam, axis=0) / np.where(scale > 0, scale, 1.0)
     rigid = np.abs(lam) <= rigid_rtol * nk / nm
     return _result(system, lam, phi, eta, rigid, "dense",
                    {"eigen_s": time.perf_counter() - t0}, origin)

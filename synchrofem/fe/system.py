@@ -64,21 +64,29 @@ class System:
 
     def rigid_body_vectors(self, origin=(0.0, 0.0, 0.0), body: int | None = None) -> np.ndarray:
         """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""
-        n = self.ndofs
-        R = np.zeros((n, 6))
-        r = self.dof_xyz - np.asarray(origin, float)
-        kind = self.dof_kind
-        sel = np.ones(n, bool) if body is None else (self.dof_body == body)
-        for d in range(3):
-            R[(kind == d) & sel, d] = 1.0
-            R[(kind == 3 + d) & sel, 3 + d] = 1.0
-            e = np.zeros(3)
-            e[d] = 1.0
-            rot = np.cross(e, r)             # e_d x r
-            for c in range(3):
-                m = (kind == c) & sel
-                R[m, 3 + d] = rot[m, c]
-        return R
+        sel = None if body is None else (self.dof_body == body)
+        return rigid_body_modes(self.dof_xyz, self.dof_kind, origin, sel)
+
+
+def rigid_body_modes(dof_xyz, dof_kind, origin=(0.0, 0.0, 0.0), select=None) -> np.ndarray:
+    """(n, 6) rigid-body motions of DOFs at ``dof_xyz`` of kinds ``dof_kind`` (0..5 = ux..rz):
+    unit translations, and unit rotations ``e_d x (x - origin)`` (plus the rotation DOFs
+    themselves); ``select`` (bool (n,)) restricts them to some DOFs."""
+    kind = np.asarray(dof_kind)
+    n = len(kind)
+    R = np.zeros((n, 6))
+    r = np.asarray(dof_xyz, float) - np.asarray(origin, float)
+    sel = np.ones(n, bool) if select is None else np.asarray(select, bool)
+    for d in range(3):
+        R[(kind == d) & sel, d] = 1.0
+        R[(kind == 3 + d) & sel, 3 + d] = 1.0
+        e = np.zeros(3)
+        e[d] = 1.0
+        rot = np.cross(e, r)             # e_d x r
+        for c in range(3):
+            m = (kind == c) & sel
+            R[m, 3 + d] = rot[m, c]
+    return R
 
 
 class SystemBuilder:
