@@ -29,7 +29,7 @@ class SleeveParams:
     fork_groove_width_m: float
     fork_groove_depth_m: float
     groove_vertex_r_m: float   # detent V-groove vertex radius
-    groove_half_angle_rad: float
+    groove_half_angle_rad: float   # half-angle of the V from the radial direction
     x_m: float = 0.0
 
 

@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from synchrofem import catalog
-from synchrofem.design import check_self_locking
+from synchrofem.design import blocking_margin_region, check_self_locking
 from synchrofem.errors import InputError, require_range
 from synchrofem.units import RPM_TO_RAD_S
 
@@ -121,7 +121,16 @@ def resolve(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
     """Table 3.1 conditions of ``synchronizer`` with the given overrides, validated.
 
     Defaults: Table 3.1 (mu, force, ramp, inertia, d-omega), the catalog's assumptions
-    (``cone_half_angle``, ``drag_torque`` = 0 on the output side, ``initial_force`` = 0)."""
+    (``cone_half_angle``, ``drag_torque`` = 0 on the output side, ``initial_force`` = 0).
+
+    >>> c = resolve("SC-74", drag_Nm=2.0)
+    >>> c.force_N, float(c.output_speed_rpm), float(c.slip_torque_Nm)
+    (1400.0, 2000.0, -2.0)
+    >>> resolve("SC-74", delta_omega_rpm=float("nan"))
+    Traceback (most recent call last):
+    ...
+    synchrofem.errors.InputError: delta_omega_rpm: must be finite, got nan
+    """
     syn = catalog.load(synchronizer)
     tc = syn.test
 
@@ -187,3 +196,24 @@ def keywords_from_factors(factors: dict, angle_levels=None) -> dict:
             raise InputError("factors", f"no operating condition {k!r}; known: "
                              f"{sorted(FACTOR_KEYWORDS) + ['alpha']}")
     return kw
+
+
+def doe_mu_levels(synchronizer: str) -> tuple[float, ...]:
+    """Every value the cone friction takes in the synchronizer's DOE (Tables 3.7-3.10: axial
+    points, -1, 0, +1 levels)."""
+    syn = catalog.load(synchronizer)
+    f = next(f for f in syn.doe_factors if f.name == "mu")
+    return (f.axial_min, f.low, 0.5 * (f.low + f.high), f.high, f.axial_max)
+
+
+def blocking_margin_doe(synchronizer: str) -> dict:
+    """Blocking margin T_C / T_I of the catalog's blocker design over the synchronizer's whole
+    DOE region: every mu of :func:`doe_mu_levels` and every cone-angle level of
+    :func:`cone_angle_levels` (the tolerance band of Table 3.10). ``min_margin`` >= 1.2 is the
+    design rule of the blocker assumptions (docs/assumptions.md)."""
+    syn = catalog.load(synchronizer)
+    return blocking_margin_region(doe_mu_levels(synchronizer),
+                                  [a for _, a in cone_angle_levels(synchronizer)],
+                                  [c.mean_radius_m for c in syn.cones],
+                                  syn.a("blocker_pitch_radius"), syn.a("blocker_chamfer_angle"),
+                                  syn.a("blocker_friction_coefficient"))

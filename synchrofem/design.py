@@ -92,13 +92,17 @@ def check_self_locking(mu, half_angle_rad) -> bool:
     return not bool(np.any(locked))
 
 
-def check_blocking(cone_torque_Nm, index_torque_Nm) -> bool:
-    """Warn if the index torque reaches the cone torque (the ring would not block)."""
+def check_blocking(cone_torque_Nm, index_torque_Nm, per_newton: bool = False) -> bool:
+    """Warn if the index torque reaches the cone torque (the ring would not block).
+    ``per_newton``: the torques are per newton of axial force (N*m/N = m), as from
+    :func:`blocking_margin`'s numerator and denominator."""
     ok = np.asarray(cone_torque_Nm) > np.asarray(index_torque_Nm)
     if not np.all(ok):
-        warn(f"ring does not block: cone torque T_C = {float(np.min(cone_torque_Nm)):.4g} N*m "
-             f"<= index torque T_I = {float(np.max(index_torque_Nm)):.4g} N*m; the sleeve can "
-             "pass before the speeds are equal")
+        unit = "N*m per N of axial force" if per_newton else "N*m"
+        tc, ti = float(np.min(cone_torque_Nm)), float(np.max(index_torque_Nm))
+        warn(f"ring does not block: cone torque T_C = {tc:.4g} {unit} <= index torque T_I = "
+             f"{ti:.4g} {unit} (margin T_C/T_I = {tc / ti:.3f}); the sleeve can pass before the "
+             "speeds are equal")
     return bool(np.all(ok))
 
 
@@ -107,3 +111,21 @@ def blocking_margin(mu, mean_radii_m, half_angle_rad, pitch_radius_m, chamfer_an
     """T_C / T_I for the same axial force (> 1: blocks). Independent of the force."""
     return cone_torque(1.0, mu, mean_radii_m, half_angle_rad) / index_torque(
         1.0, pitch_radius_m, chamfer_angle_rad, mu_blocker)
+
+
+def blocking_margin_region(mu, half_angle_rad, mean_radii_m, pitch_radius_m, chamfer_angle_rad,
+                           mu_blocker) -> dict:
+    """Blocking margin T_C / T_I over a region of cone friction coefficients and cone
+    half-angles (the full grid of the given values, e.g. every level of a DOE's mu factor,
+    axial points included, and every cone-angle level): the smallest margin and where.
+
+    The margin grows with mu and falls with alpha, so over a box its minimum sits at the
+    smallest mu and the largest alpha; the grid is evaluated anyway (no monotonicity is
+    assumed)."""
+    mu = np.atleast_1d(np.asarray(mu, dtype=float))
+    alpha = np.atleast_1d(np.asarray(half_angle_rad, dtype=float))
+    m = blocking_margin(mu[:, None], mean_radii_m, alpha[None, :], pitch_radius_m,
+                        chamfer_angle_rad, mu_blocker)
+    i, j = np.unravel_index(int(np.argmin(m)), m.shape)
+    return {"min_margin": float(m[i, j]), "at_mu": float(mu[i]),
+            "at_half_angle_rad": float(alpha[j]), "margins": m}

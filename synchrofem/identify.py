@@ -4,12 +4,14 @@ One nominal angle for SC-74 is found by least squares on the logarithmic residua
 ln(t_model / t_table) over the 45 tabulated runs (relative errors, so the long and the short runs
 weigh alike). It is identified once and used as the catalog default; it is never tuned per case.
 
-Two variants are fitted because the data disagree with the drag term (docs/analytic.md):
-``drag_acts=True`` applies each row's T_d to the slip as the model states; ``drag_acts=False``
-leaves it out. The tabulated t_s barely respond to T_d (the thesis's own ANOVA, Table 4.3, finds
-the drag term not significant, p = 0.13), while the model says 10 N*m against a cone torque of
-about 28 N*m must lengthen t_s by tens of percent — so the variant without drag on the slip is the
-one the data support, and it is the catalog default.
+Three variants are fitted because the data disagree with any drag term (docs/analytic.md):
+``drag="none"`` leaves each row's T_d out of the slip equation; ``drag="assist"`` applies it as
+the rig's physics says (a drag braking the faster output side, :mod:`synchrofem.conditions`);
+``drag="oppose"`` applies it with the opposite sign (the downshift reading of the thesis's
+"negative effect" of drag). The tabulated t_s barely respond to T_d (the thesis's own ANOVA,
+Table 4.3, finds the drag term not significant, p = 0.13), while 10 N*m against a cone torque of
+about 28 N*m must change t_s by tens of percent in either direction — so the variant without
+drag on the slip is the one the data support, and it is the catalog default.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from scipy.optimize import minimize_scalar
 
 from synchrofem import catalog, reference
 from synchrofem.design import cone_torque
+from synchrofem.errors import InputError
 from synchrofem.synctime import sync_time
 from synchrofem.units import RPM_TO_RAD_S
 
@@ -44,10 +47,14 @@ def table_4_2() -> dict[str, np.ndarray]:
     }
 
 
-def model_times(half_angle_rad: float, data: dict, mean_radii_m, drag_acts: bool) -> np.ndarray:
-    """Analytical t_s for every row of ``data`` at cone half-angle ``half_angle_rad``."""
+DRAG_VARIANTS = {"none": 0.0, "assist": -1.0, "oppose": 1.0}   # sign of T_d on the slip
+
+
+def model_times(half_angle_rad: float, data: dict, mean_radii_m, drag: str) -> np.ndarray:
+    """Analytical t_s for every row of ``data`` at cone half-angle ``half_angle_rad``, with
+    each row's drag acting on the slip as ``drag`` says (:data:`DRAG_VARIANTS`)."""
     Mm = cone_torque(data["force_N"], data["mu"], np.asarray(mean_radii_m), half_angle_rad)
-    drag = data["drag_Nm"] if drag_acts else 0.0
+    drag = DRAG_VARIANTS[drag] * data["drag_Nm"]
     return sync_time(data["inertia_kgm2"], data["delta_omega_rad_s"], Mm, data["ramp_s"],
                      0.0, drag)
 
@@ -55,7 +62,7 @@ def model_times(half_angle_rad: float, data: dict, mean_radii_m, drag_acts: bool
 @dataclass(frozen=True)
 class ConeAngleFit:
     half_angle_rad: float
-    drag_acts: bool
+    drag: str
     std_order: np.ndarray  # run numbers (Table 4.2 "std")
     table_s: np.ndarray
     model_s: np.ndarray
@@ -99,19 +106,21 @@ class ConeAngleFit:
 
     def summary(self) -> dict:
         return {"half_angle_deg": self.half_angle_deg, "std_error_deg": self.std_error_deg,
-                "drag_acts": self.drag_acts, "median_abs_error": self.median_abs_error,
+                "drag": self.drag, "median_abs_error": self.median_abs_error,
                 "worst_abs_error": self.worst_abs_error, "rms_log_residual":
                 float(np.sqrt(self.ssr / len(self.table_s))), "outliers": self.outliers()}
 
 
-def identify_cone_angle(drag_acts: bool = False, synchronizer: str = "SC-74",
+def identify_cone_angle(drag: str = "none", synchronizer: str = "SC-74",
                         bounds_deg=(2.0, 20.0)) -> ConeAngleFit:
     """Least-squares cone half-angle from Table 4.2 (see module docstring)."""
+    if drag not in DRAG_VARIANTS:
+        raise InputError("drag", f"must be one of {sorted(DRAG_VARIANTS)}, got {drag!r}")
     data = table_4_2()
     radii = [c.mean_radius_m for c in catalog.load(synchronizer).cones]
 
     def ssr(alpha):
-        t = model_times(alpha, data, radii, drag_acts)
+        t = model_times(alpha, data, radii, drag)
         if not np.all(np.isfinite(t)):
             return 1e6
         return float(np.sum(np.log(t / data["sync_time_s"]) ** 2))
@@ -125,6 +134,6 @@ def identify_cone_angle(drag_acts: bool = False, synchronizer: str = "SC-74",
     a = float(res.x)
     h = 1e-4 * a
     curv = (ssr(a + h) - 2 * ssr(a) + ssr(a - h)) / h ** 2
-    return ConeAngleFit(half_angle_rad=a, drag_acts=drag_acts, std_order=data["std"],
+    return ConeAngleFit(half_angle_rad=a, drag=drag, std_order=data["std"],
                         table_s=data["sync_time_s"],
-                        model_s=model_times(a, data, radii, drag_acts), curvature=float(curv))
+                        model_s=model_times(a, data, radii, drag), curvature=float(curv))

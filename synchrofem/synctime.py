@@ -148,6 +148,12 @@ def evaluate(synchronizer: str = "SC-74", *, mu=None, force_N=None, ramp_s=None,
     :func:`synchrofem.conditions.resolve` (drag convention there: ``drag_Nm`` brakes the side
     ``drag_side``; on the rig's output side it assists synchronization). Inputs broadcast as
     numpy arrays.
+
+    >>> r = evaluate("SC-74")
+    >>> round(r.sync_time_s, 4), r.regime
+    (0.7196, 'after_ramp')
+    >>> evaluate("SC-74", mu=[0.05, 0.08]).sync_time_s.round(3)
+    array([0.844, 0.565])
     """
     c = resolve(synchronizer, mu=mu, force_N=force_N, ramp_s=ramp_s, inertia_kgm2=inertia_kgm2,
                 delta_omega_rpm=delta_omega_rpm, drag_Nm=drag_Nm, drag_side=drag_side,

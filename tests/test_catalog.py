@@ -1,12 +1,15 @@
 """Catalog loading: thesis tables carried over, validation errors name the field."""
 
 import dataclasses
+import math
 import tomllib
 
 import pytest
 
 from synchrofem import catalog, reference
 from synchrofem.errors import InputError
+from synchrofem.identify import identify_cone_angle
+from synchrofem.mesh.params import layout
 
 
 @pytest.mark.parametrize("name", catalog.names())
@@ -92,9 +95,7 @@ def test_every_assumption_has_unit_and_source():
 
 
 def test_catalog_cone_angle_is_the_identified_one():
-    import math
 
-    from synchrofem.identify import identify_cone_angle
 
     fit = identify_cone_angle()
     # stored to 0.01 deg, far below the 0.12 deg standard error of the identification
@@ -104,10 +105,20 @@ def test_catalog_cone_angle_is_the_identified_one():
 
 
 def test_every_assumption_key_has_plausibility_bounds():
-    import tomllib
 
     keys = set()
     for f in catalog.ASSUMPTIONS.glob("*.toml"):
         for section in tomllib.loads(f.read_text()).values():
             keys |= set(section)
     assert sorted(keys - set(catalog._ASSUMPTION_BOUNDS)) == []
+
+
+@pytest.mark.parametrize("name", catalog.names())
+def test_chamfer_travels_fit_in_the_tooth_roofs(name):
+    """The phase model's chamfer travels are at most the roof depth (t/2)/tan(beta) of the
+    blocker and dog teeth the geometry builds from the same assumptions."""
+    syn = catalog.load(name)
+    lay = layout(syn)
+    t = math.tan(syn.a("blocker_chamfer_angle"))
+    assert syn.a("blocker_chamfer_depth") <= 0.5 * lay.t_ring / t
+    assert syn.a("dog_chamfer_depth") <= 0.5 * lay.t_spline / t

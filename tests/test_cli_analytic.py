@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from synchrofem.cli import main
+from synchrofem.synctime import evaluate
 
 
 def test_sync_time_json(capsys):
@@ -14,7 +15,6 @@ def test_sync_time_json(capsys):
     out = json.loads(capsys.readouterr().out)
     assert {"sync_time_s", "limit_time_s", "inputs"} <= set(out)
     assert out["inputs"]["mu"] == 0.08
-    from synchrofem.synctime import evaluate
     assert out["sync_time_s"] == pytest.approx(evaluate("SC-74", mu=0.08).sync_time_s)
 
 

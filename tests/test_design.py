@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from synchrofem import design
+from synchrofem import catalog, conditions, design
 from synchrofem.errors import PhysicsWarning
 
 
@@ -64,9 +64,29 @@ def test_blocking_condition_warns():
         assert not design.check_blocking(5.0, 10.0)
     assert design.check_blocking(10.0, 5.0)
     # catalog SC-74 blocks with margin (independent of force)
-    from synchrofem import catalog
     s = catalog.load("SC-74")
     m = design.blocking_margin(s.test.friction_coefficient, [c.mean_radius_m for c in s.cones],
                                s.a("cone_half_angle"), s.a("blocker_pitch_radius"),
                                s.a("blocker_chamfer_angle"), s.a("blocker_friction_coefficient"))
     assert m > 1.0
+
+
+def test_blocking_margin_region_finds_the_least_margin():
+    """On a grid of mu and alpha the margin is smallest at the least mu and the largest
+    alpha (T_C grows with mu, falls with alpha; T_I does not depend on either)."""
+    r = design.blocking_margin_region([0.03, 0.06, 0.1], [0.10, 0.11, 0.12], [0.037], 0.0405,
+                                      math.radians(70), 0.1)
+    assert r["at_mu"] == 0.03 and r["at_half_angle_rad"] == 0.12
+    assert r["min_margin"] == pytest.approx(float(design.blocking_margin(
+        0.03, [0.037], 0.12, 0.0405, math.radians(70), 0.1)), rel=1e-15)
+
+
+@pytest.mark.parametrize("name", catalog.names())
+def test_blocker_blocks_over_the_whole_doe_region(name):
+    """The design rule of the blocker assumptions: T_C / T_I >= 1.2 at every mu level of the
+    synchronizer's DOE (axial points included) and every cone-angle level of Table 3.10."""
+    r = conditions.blocking_margin_doe(name)
+    assert r["min_margin"] >= 1.2, r
+    syn = catalog.load(name)
+    mu_min = min(f.axial_min for f in syn.doe_factors if f.name == "mu")
+    assert r["at_mu"] == mu_min

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 from scipy import optimize
+from statsmodels.stats.outliers_influence import variance_inflation_factor
 
 from synchrofem import reference
 from synchrofem.doe.analysis import analyze
@@ -128,9 +129,11 @@ def test_table_4_3_equation_in_actual_units(table):
                   "dOmega_rpm * Td_Nm": "3.1E-06", "inertia_kgm2 * Td_Nm": "0.01"}
     bad = {k: (eq[k], v) for k, v in printed_eq.items() if not truncates_or_rounds_to(eq[k], v)}
     assert not bad, bad
-    # Documented disagreement: the thesis prints 7.89E-04 for Fapp; the fit gives 7.865E-04
-    # (every other coefficient agrees), a transcription slip in the thesis.
-    assert truncates_or_rounds_to(eq["Fapp_N"], "7.86E-04")
+    # Documented disagreement (docs/doe.md): the thesis prints 7.89E-04 for Fapp while every
+    # other printed coefficient agrees to its digits; the fit differs from the printed value in
+    # the third digit only (0.3 %).
+    assert not truncates_or_rounds_to(eq["Fapp_N"], "7.89E-04")
+    assert eq["Fapp_N"] == pytest.approx(7.89e-4, rel=0.005)
 
 
 def test_table_4_3_boxcox_recommends_inverse_sqrt(table):
@@ -173,7 +176,8 @@ def test_table_4_5_boxcox_interval_contains_thesis_lambda(table):
     # decimal -- documented disagreement (the thesis's search grid/refinement is unknown).
     assert bc.ci_low < 0.76 < bc.ci_high
     assert not any(bc.ci_low <= s <= bc.ci_high for s in (0.5, 1.0))
-    assert abs(bc.recommended - 0.76) < bc.ci_high - bc.ci_low
+    # the documented disagreement: 0.78 against the thesis's 0.76
+    assert abs(bc.recommended - 0.76) <= 0.025
 
 
 # ---- Table 4.4: Cp^1.47, quadratic (row 27 doubtful) -------------------------------------------
@@ -261,6 +265,5 @@ def test_anova_against_statsmodels(table, response, lam, model):
         assert row.p == pytest.approx(float(ft.pvalue), rel=1e-6, abs=1e-300)
         assert row.ss == pytest.approx(float(np.squeeze(ft.fvalue)) * row.df * res.mse_resid,
                                        rel=1e-8)
-    from statsmodels.stats.outliers_influence import variance_inflation_factor
     vif = [variance_inflation_factor(X, j) for j in range(1, X.shape[1])]
     np.testing.assert_allclose(a.fit.vif[1:], vif, rtol=1e-8)

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from synchrofem import reference
 from synchrofem.cli import main
 from synchrofem.doe.designs import thesis_design
 from synchrofem.doe.runner import run_design, run_key
@@ -148,7 +149,6 @@ def test_cli_design_run_analyze(tmp_path, capsys):
 
 
 def test_cli_report_on_thesis_table(tmp_path):
-    from synchrofem import reference
 
     rep = tmp_path / "rep"
     assert main(["doe", "analyze", str(reference.path("table_4_2_doe_sc74.csv")), "--factors",

@@ -8,36 +8,36 @@ import math
 
 import numpy as np
 import pytest
+import statsmodels.api as sm
 
 from synchrofem import catalog, reference
 from synchrofem.cli import main
+from synchrofem.doe import analysis as doe_analysis
+from synchrofem.doe import ols
 from synchrofem.doe.analysis import analyze
 from synchrofem.doe.coding import Factor
 from synchrofem.doe.designs import ccd_design
 from synchrofem.doe.plotdata import load_plot_data
+from synchrofem.doe.plots import draw_plots
 from synchrofem.doe.report import write_report
 from synchrofem.doe.table import read_table, write_table
 from synchrofem.store import ResultStore
+from synchrofem.studies import doe_analytic, run_study
 
 FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2", "Td_Nm"]
 
 
 def _forbid_refit(monkeypatch):
     """Any model fit from here on fails the test."""
-    import synchrofem.doe.analysis as A
-    import synchrofem.doe.ols as O
-    import synchrofem.studies.doe_analytic as S
-
     def boom(*a, **k):
         raise AssertionError("figures must not re-fit a model")
 
-    monkeypatch.setattr(O.OLSFit, "__init__", boom)
-    monkeypatch.setattr(A, "analyze", boom)
-    monkeypatch.setattr(S, "analyze", boom)
+    monkeypatch.setattr(ols.OLSFit, "__init__", boom)
+    monkeypatch.setattr(doe_analysis, "analyze", boom)
+    monkeypatch.setattr(doe_analytic, "analyze", boom)
 
 
 def test_plot_data_of_table_4_3_and_figures_from_files_only(tmp_path, monkeypatch):
-    import statsmodels.api as sm
 
     tab = read_table(reference.path("table_4_2_doe_sc74.csv"))
     a = analyze(tab, FACTORS, "Ts_s", transform=-0.5, model="2fi", center_replicates=8)
@@ -69,7 +69,6 @@ def test_plot_data_of_table_4_3_and_figures_from_files_only(tmp_path, monkeypatc
                                   read_table(tmp_path / "Ts_s_fit_statistics.csv")["value"])}
     assert stats["R2"] == pytest.approx(0.9826, abs=5e-5)
     _forbid_refit(monkeypatch)
-    from synchrofem.doe.plots import draw_plots
 
     made = draw_plots(tmp_path, "Ts_s")
     assert [p.name for p in made] == ["Ts_s_diagnostics.png", "Ts_s_contour.png"]
@@ -129,7 +128,6 @@ def test_optimize_importance_and_weight_balance_conflicting_goals(tmp_path, caps
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
-    from synchrofem.studies import run_study
 
     root = tmp_path_factory.mktemp("res")
     toml = root / "doe_small.toml"
@@ -215,7 +213,6 @@ def test_study_optimum_matches_hand_derived_force_limit(study):
 
 
 def test_study_figures_come_from_saved_files(study, monkeypatch):
-    from synchrofem.studies import doe_analytic
 
     out, summary = study
     done = doe_analytic.saved_analyses(summary)

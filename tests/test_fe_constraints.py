@@ -8,8 +8,8 @@ import pytest
 
 from synchrofem.catalog import material
 from synchrofem.errors import InputError
+from synchrofem.fe import beam, shapes
 from synchrofem.fe import constraints as con
-from synchrofem.fe import shapes
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.singular import check_mechanism
 from synchrofem.fe.solid import solid_model
@@ -90,9 +90,20 @@ def test_rbe2_clamped_cantilever_and_revolute_leaves_rotation(bars):
 
     clamped = solve_modal(built("fixed"), 4)
     assert clamped.n_rigid == 0
-    e, i, a = STEEL.youngs_modulus_Pa, H ** 4 / 12, H * H
+    # reference: the converged Timoshenko cantilever (the beam element is verified against the
+    # closed forms in test_fe_beam.py), square section, Cowper's k = 10 (1 + nu)/(12 + 11 nu)
+    e, nu, i, a = STEEL.youngs_modulus_Pa, STEEL.poisson_ratio, H ** 4 / 12, H * H
+    sec = beam.Section(a, i, 0.1406 * H ** 4, 10 * (1 + nu) / (12 + 11 * nu))
+    ref_b = SystemBuilder(None)
+    nodes_b = ref_b.add_beam((0, 0, 0), (L, 0, 0), sec, STEEL, 200)
+    ref_b.constrain(lambda n: con.fix(nodes_b[0], n))
+    f_timo = solve_modal(ref_b.build(), 2).frequencies_hz[0]
     f_eb = 1.8751040687 ** 2 / (2 * math.pi * L ** 2) * math.sqrt(e * i / (STEEL.density_kg_m3 * a))
-    assert clamped.frequencies_hz[0] == pytest.approx(f_eb, rel=0.03)  # L/H = 10: shear ~1 %
+    # shear and rotary inertia lower the Euler-Bernoulli value (L/H = 10: -0.8 %); the RBE2
+    # clamp of the whole root face also holds its Poisson contraction and warping, which a
+    # beam's clamp does not: +0.5 % (measured; converged, 6.3k vs 15.5k DOF differ by 1e-4)
+    assert f_timo < clamped.frequencies_hz[0] < f_eb
+    assert clamped.frequencies_hz[0] == pytest.approx(f_timo, rel=0.008)
     system = built("revolute")
     hinge = solve_modal(system, 4)
     assert hinge.n_rigid == 1

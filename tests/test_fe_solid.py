@@ -7,6 +7,7 @@ import pytest
 
 from synchrofem.catalog import material
 from synchrofem.fe import shapes
+from synchrofem.fe.eigen import solve_eigen
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.solid import solid_model
 from synchrofem.fe.system import free_system
@@ -55,7 +56,6 @@ def test_refinement_converges_from_above(ring_modes):
 
 
 def test_superlu_fallback_gives_the_same_modes():
-    from synchrofem.fe.eigen import solve_eigen
 
     s = solid_model(shapes.box(0.05, 0.01, 0.01, 0.006), {"box": STEEL})
     a = solve_eigen(s.K, s.M, 10, backend="superlu")

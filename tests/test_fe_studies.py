@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+import synchrofem.mesh as gm
 from synchrofem import assembly, catalog
+from synchrofem.cli import main
 from synchrofem.errors import InputError
 from synchrofem.fe import shapes
 from synchrofem.fe.materials import lame
@@ -182,8 +184,6 @@ def test_shafts_on_bearings_leave_rotation_and_inertia_matches_torsion_chain(rig
 def test_cli_real_part_has_six_rigid_modes_and_ties_its_ball(tmp_path, monkeypatch, capsys):
     """`synchrofem modal --synchronizer SC-74 --part detent`: strut + ball (tied in its seat)
     from the geometry API is one free body."""
-    import synchrofem.mesh as gm
-    from synchrofem.cli import main
 
     monkeypatch.setattr(gm, "MESH_DIR", tmp_path / "meshes")
     code = main(["modal", "--synchronizer", "SC-74", "--part", "detent", "--size-mm", "8",
@@ -198,7 +198,6 @@ def test_cli_real_part_has_six_rigid_modes_and_ties_its_ball(tmp_path, monkeypat
 
 
 def test_cli_rejects_shafts_on_a_part():
-    from synchrofem.cli import main
 
     assert main(["modal", "--synchronizer", "SC-74", "--part", "hub", "--shafts",
                  "Lmax-Dmin"]) == 2

@@ -2,12 +2,15 @@
 
 import math
 
+import gmsh
+import numpy as np
 import pytest
 
+from geometry.assembly import builder
 from geometry.profile import mass_properties, polygon
-from synchrofem import catalog
+from synchrofem import catalog, mesh
 from synchrofem.errors import InputError
-from synchrofem.mesh import params
+from synchrofem.mesh import build, params
 from synchrofem.mesh.calibrate import occ_mass_properties, with_values
 
 
@@ -24,9 +27,13 @@ def test_annulus_closed_form():
 
 @pytest.mark.parametrize("detail", ("axisym", "full"))
 @pytest.mark.parametrize("name", catalog.names())
-def test_calibrated_parts_match_table_3_3(name, detail):
-    """Every high/medium row within +-10 % in mass and polar inertia (exact CAD values), in
-    both details: one set of dimensions, teeth and equivalent bands of equal section."""
+def test_regression_guard_calibrated_parts_stay_near_table_3_3(name, detail):
+    """REGRESSION GUARD, not a verification: two assumed dimensions per part were calibrated
+    to these very Table 3.3 rows (synchrofem mesh-calibrate), so this only checks that a later
+    change of the geometry builders keeps every high/medium row within +-10 % in mass and
+    polar inertia (exact CAD values), in both details. The verification of the mass
+    properties themselves is test_annulus_closed_form and the meshed-vs-exact test in
+    test_mesh.py."""
     syn = catalog.load(name)
     checked = 0
     for key in ("sleeve", "hub", "ring1", "clutch_body"):
@@ -87,9 +94,7 @@ def test_unknown_part_and_state():
 def test_full_detail_teeth_named_with_the_chamfer_angle(tmp_path, monkeypatch):
     """Full detail (12 teeth to keep it fast): dog chamfer faces make the catalog angle beta
     with the axis, i.e. their normals have |n_x| = sin(beta); flanks are named too."""
-    import numpy as np
 
-    from synchrofem import mesh
     monkeypatch.setattr(mesh, "MESH_DIR", tmp_path)
     syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 12})
     res = mesh.part_mesh(syn, "clutch_body", detail="full", size_m=5e-3)
@@ -108,10 +113,7 @@ def test_full_detail_brep_has_no_sliver_edges():
     """Teeth stand on the exact body cylinders (no 0.1 mm overlap prisms), the ring front and
     the lugs leave no 37 um nose band: no B-rep edge of a full-detail SC-74 part is shorter
     than 0.3 mm, and every face gets a name."""
-    import gmsh
 
-    from geometry.assembly import builder
-    from synchrofem.mesh import build
     syn = catalog.load("SC-74")
     for key in ("ring1", "clutch_body"):
         p = params.part_params(syn, key)
@@ -121,3 +123,26 @@ def test_full_detail_brep_has_no_sliver_edges():
             faces = {t for _, t in gmsh.model.getEntities(2)}
         assert min(x for x in lengths if x > 1e-9) > 0.3e-3, key   # sphere poles: length 0
         assert faces == {t for ts in built.surfaces.values() for t in ts}, key
+
+
+def test_detent_groove_flanks_rise_at_the_ramp_angle_from_the_axis():
+    """The full-detail sleeve's V-groove flanks rise at detent_ramp_angle theta from the shaft
+    axis (the convention of the detent force laws, F = F_sp (mu + tan theta)/(1 - mu tan
+    theta)): every flank face normal has |n_x| = sin(theta), and the groove vertex lies
+    r_ball / cos(theta) (+ clearance) beyond the ball centre."""
+
+    syn = catalog.load("SC-74")
+    theta = syn.a("detent_ramp_angle")
+    lay = params.layout(syn)
+    p = params.part_params(syn, "sleeve")
+    assert p.groove_vertex_r_m == pytest.approx(
+        lay.ball_r + lay.ball_radius / math.cos(theta) + syn.a("detent_groove_clearance"))
+    with build.session("sleeve"):
+        built = builder(p).build(p, "full")
+        faces = built.surfaces["surf:sleeve:detent_groove"]
+        normals = []
+        for f in faces:
+            lo, hi = gmsh.model.getParametrizationBounds(2, f)
+            normals.append(gmsh.model.getNormal(f, 0.5 * (np.array(lo) + np.array(hi))))
+    assert len(faces) >= 2
+    assert np.allclose(np.abs(np.array(normals)[:, 0]), math.sin(theta), atol=1e-9)

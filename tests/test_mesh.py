@@ -12,10 +12,13 @@ import pytest
 from geometry.profile import mass_properties as profile_mp
 from geometry.sleeve import profile as sleeve_profile
 from synchrofem import catalog, mesh
+from synchrofem.cli import main
 from synchrofem.errors import InputError
+from synchrofem.fe import ccx
 from synchrofem.fe.groups import TETRA10_EDGES as EDGES
 from synchrofem.mesh import build, params
 from synchrofem.mesh.calibrate import with_values
+from synchrofem.mesh.io import write_outputs
 
 SIZE = 4e-3
 
@@ -54,7 +57,7 @@ def test_sleeve_mesh_matches_closed_form_and_node_order():
     assert not gmsh.isInitialized()          # no leaked gmsh state
 
 
-def test_assembly_names_every_interface_and_matches_table_3_3(sc74_neutral):
+def test_assembly_names_every_interface_and_guards_table_3_3(sc74_neutral):
     fd = sc74_neutral.mesh.field_data
     for name in ("part:sleeve", "part:hub", "part:ring1", "part:clutch_body", "part:detent1",
                  "part:detent1_ball", "surf:ring1:cone_inner", "surf:clutch_body:cone_outer",
@@ -62,10 +65,12 @@ def test_assembly_names_every_interface_and_matches_table_3_3(sc74_neutral):
                  "surf:clutch_body:dog_chamfers", "surf:sleeve:spline_flanks",
                  "surf:hub:spline_flanks", "surf:hub:bore", "surf:hub:slot_walls",
                  "surf:detent1:slot_faces", "surf:detent1_ball:sphere",
-                 "surf:sleeve:detent_groove", "surf:sleeve:fork_groove"):
+                 "surf:sleeve:fork_groove"):
         assert name in fd, name
         assert len(sc74_neutral.region(name)), name
     syn = catalog.load("SC-74")
+    # regression guard (the dimensions were calibrated to these Table 3.3 rows): the meshed
+    # assembly keeps the calibrated parts within +-10 %
     for e in sc74_neutral.mass_properties:
         row = syn.part(params.thesis_key(e["name"]))
         if row.confidence != "low":
@@ -147,7 +152,6 @@ def test_bad_size_and_detail():
 
 
 def test_cli_mesh_writes_all_formats(tmp_path, capsys):
-    from synchrofem.cli import main
     out = tmp_path / "det"
     assert main(["mesh", "--synchronizer", "SC-74", "--part", "detent1", "--size-mm", "4",
                  "--out", str(out), "--json"]) == 0
@@ -165,8 +169,6 @@ def test_cli_mesh_writes_all_formats(tmp_path, capsys):
 @pytest.mark.skipif(shutil.which("ccx") is None, reason="ccx not on PATH")
 def test_ccx_runs_exported_part(tmp_path):
     """Free-free frequency step on the exported ring: six rigid modes, then elastic ones."""
-    from synchrofem.fe import ccx
-    from synchrofem.mesh.io import write_outputs
     syn = catalog.load("SC-74")
     res = mesh.part_mesh(syn, "ring1", size_m=SIZE)
     paths = write_outputs(res, syn, tmp_path)

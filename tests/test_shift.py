@@ -9,6 +9,9 @@ import warnings
 import numpy as np
 import pytest
 
+from synchrofem import reference
+from synchrofem.cli import main
+from synchrofem.conditions import keywords_from_factors
 from synchrofem.design import cone_torque
 from synchrofem.errors import InputError, PhysicsWarning
 from synchrofem.shift import forces as fz
@@ -185,7 +188,6 @@ def test_unknown_synchronizer_and_geometry():
 
 
 def test_cli_json_and_files(tmp_path, capsys):
-    from synchrofem.cli import main
 
     with warnings.catch_warnings():
         warnings.simplefilter("error", PhysicsWarning)
@@ -203,8 +205,24 @@ def test_cli_json_and_files(tmp_path, capsys):
                                          (["--inertia-kgm2", "-1"], "inertia_kgm2"),
                                          (["--mu", "0"], "mu"), (["--force-N", "0"], "force_N")])
 def test_cli_bad_input_exit_2(tmp_path, capsys, argv, param):
-    from synchrofem.cli import main
 
     assert main(["shift", "--out", str(tmp_path)] + argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and param in err[0]
+
+
+@pytest.mark.slow
+def test_every_table_4_2_run_blocks_and_engages():
+    """The blocker design blocks over the whole SC-74 DOE region: each of the 45 runs of
+    Table 4.2 (mu down to 0.0359, drag up to 12.8 N*m) goes through all five phases to the
+    end stop, synchronizing before the sleeve passes the ring."""
+    rows = reference.rows("table_4_2_doe_sc74.csv")
+    for r in rows:
+        f = {k: float(r[k]) for k in ("mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2",
+                                      "Td_Nm")}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PhysicsWarning)   # the mu = 0.114 run self-locks
+            res = simulate(from_catalog("SC-74", **keywords_from_factors(f)))
+        assert res.status == "engaged", (r["std"], res.status)
+        names = [n for _, n in res.events]
+        assert names.index("synchronized") < names.index("ring_passed"), r["std"]

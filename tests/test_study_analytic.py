@@ -1,10 +1,15 @@
 """The analytic study runs end to end and its figures come from the saved results only."""
 
 import json
+import math
 import shutil
 from pathlib import Path
 
+import pytest
+
+from synchrofem import catalog
 from synchrofem.studies import make_figures, run_study
+from synchrofem.table import read_rows
 
 STUDY = Path(__file__).parents[1] / "studies" / "analytic.toml"
 
@@ -15,8 +20,18 @@ def test_analytic_study_and_figures_from_saved_results(tmp_path):
     for f in ("conditions.csv", "comparison.csv", "identification.json", "table_4_2_parity.csv",
               "ramp_sweep.csv", "summary.json"):
         assert (out / f).exists()
+    # SC-74 after the ramp (eq. 3.25): t_s = T + (I dOmega - T M_max / 2) / M_max with
+    # M_max = mu F R / sin(alpha), from the catalog's Table 3.1 values, hand-evaluated here
+    syn = catalog.load("SC-74")
+    tc, alpha = syn.test, syn.a("cone_half_angle")
+    m_max = tc.friction_coefficient * tc.applied_force_N * 0.037 / math.sin(alpha)
+    t_s = tc.ramp_time_s + (tc.applied_inertia_kgm2 * tc.delta_omega_rpm * math.pi / 30
+                            - tc.ramp_time_s * m_max / 2) / m_max
+    rows = {r["synchronizer"]: r for r in read_rows(out / "conditions.csv")}
+    assert float(rows["SC-74"]["sync_time_s"]) == pytest.approx(t_s, rel=1e-12)
+    assert summary["sync_time_s"]["SC-74"] == pytest.approx(t_s, rel=1e-12)
     assert json.loads((out / "summary.json").read_text())["cone_half_angle_deg"] == \
-        summary["cone_half_angle_deg"]
+        pytest.approx(6.21, abs=0.005)       # the identified angle (docs/analytic.md)
     # figures read files: copying the folder elsewhere is enough to redraw them
     other = tmp_path / "copy"
     shutil.copytree(out, other / "analytic")

@@ -172,8 +172,13 @@ def sleeve_params(syn: Synchronizer, L: Layout | None = None, x_m: float = 0.0) 
           f"{L.r_sr * 1e3:.2f} mm by 1 mm (inner radius >= outer)")
     _need("sleeve", "fork_groove_width", 0 < fw < L.sleeve_width - 2e-3,
           f"{fw * 1e3:.2f} mm must leave 1 mm walls in a {L.sleeve_width * 1e3:.2f} mm sleeve")
+    # the flanks rise at detent_ramp_angle theta from the shaft axis (the convention of the
+    # detent force laws, synchrofem.design / synchrofem.shift): the V's half-angle from the
+    # radial direction is pi/2 - theta, and a ball touching both flanks has the vertex at
+    # r_ball / sin(pi/2 - theta) = r_ball / cos(theta) beyond its centre
     theta = a("detent_ramp_angle")
-    vertex = L.ball_r + L.ball_radius / math.sin(theta) + a("detent_groove_clearance")
+    half = math.pi / 2 - theta
+    vertex = L.ball_r + L.ball_radius / math.cos(theta) + a("detent_groove_clearance")
     _need("sleeve", "detent_ramp_angle", vertex < L.r_sr,
           f"the detent groove vertex {vertex * 1e3:.2f} mm cuts through the spline root")
     return SleeveParams(key="sleeve", width_m=L.sleeve_width, tip_r_m=L.r_st, root_r_m=L.r_sr,
@@ -181,7 +186,7 @@ def sleeve_params(syn: Synchronizer, L: Layout | None = None, x_m: float = 0.0) 
                         n_teeth=L.n_teeth, tooth_thickness_m=L.t_spline,
                         chamfer_angle_rad=L.chamfer,
                         fork_groove_width_m=fw, fork_groove_depth_m=fd, groove_vertex_r_m=vertex,
-                        groove_half_angle_rad=theta, x_m=x_m)
+                        groove_half_angle_rad=half, x_m=x_m)
 
 
 def ring_params(syn: Synchronizer, k: int, L: Layout | None = None, dx: float = 0.0) -> RingParams:

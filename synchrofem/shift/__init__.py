@@ -2,7 +2,10 @@
 
 >>> from synchrofem.shift import from_catalog, simulate
 >>> r = simulate(from_catalog("SC-74"))
->>> r.sync_time_s, r.phases            # doctest: +SKIP
+>>> r.status, round(r.sync_time_s, 3)
+('engaged', 0.721)
+>>> [p["phase"] for p in r.phases]
+[1, 2, 3, 4, 5]
 """
 
 from synchrofem.shift.bodies import ShiftParameters, from_catalog

@@ -207,7 +207,7 @@ def simulate(p: ShiftParameters, *, method: str = "Radau", rtol: float = 1e-8,
     check_self_locking(p.mu, p.half_angle_rad)
     # blocking margin with the boundary friction mu (the value as the slip goes to zero)
     check_blocking(float(cone_torque(1.0, p.mu, list(p.mean_radii_m), p.half_angle_rad)),
-                   fz.blocker_index_torque(1.0, p))
+                   fz.blocker_index_torque(1.0, p), per_newton=True)
     atol = _atol(p) if atol is None else atol
     mode = ph.initial_mode(p)
     y = ph.initial_state(p)

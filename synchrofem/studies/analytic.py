@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from synchrofem import reference
-from synchrofem.identify import identify_cone_angle
+from synchrofem.identify import DRAG_VARIANTS, identify_cone_angle
 from synchrofem.plotting import plt
 from synchrofem.store import (
     atomic_savefig,
@@ -54,11 +54,10 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         ["synchronizer", "thesis_source", "thesis_s", "synchrofem_analytic_s", "relative_error"],
         comp)
 
-    fits = {d: identify_cone_angle(drag_acts=d) for d in (False, True)}
+    fits = {d: identify_cone_angle(d) for d in DRAG_VARIANTS}
     atomic_write_json(outdir / "identification.json",
-                      {("drag_acts" if d else "drag_not_acting"): f.summary()
-                       for d, f in fits.items()})
-    f0 = fits[False]
+                      {f"drag_{d}": f.summary() for d, f in fits.items()})
+    f0 = fits["none"]
     write_rows(outdir / "table_4_2_parity.csv", 
         ["std", "table_s", "model_s", "relative_error"],
         [[int(s), float(a), float(b), float(e)] for s, a, b, e in
@@ -93,7 +92,7 @@ def figures(outdir: Path) -> list[Path]:
 
     made = []
     parity = read_rows(outdir / "table_4_2_parity.csv")
-    ident = json.loads((outdir / "identification.json").read_text())["drag_not_acting"]
+    ident = json.loads((outdir / "identification.json").read_text())["drag_none"]
     t = np.array([float(r["table_s"]) for r in parity])
     m = np.array([float(r["model_s"]) for r in parity])
     fig, ax = plt.subplots(figsize=(5, 5))
