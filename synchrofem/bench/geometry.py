@@ -1,4 +1,4 @@
-"""Meshing benchmarks (issue 3): full-detail SC-74 assembly at the default size (goal <= 60 s
+"""Meshing benchmarks: full-detail SC-74 assembly at the default size (goal <= 60 s
 on 2 cores; time, nodes, elements, quality and where the time goes) and every axisymmetric
 SC-74 part (goal <= 2 s each). Built into a temporary cache folder: nothing is a cache hit."""
 

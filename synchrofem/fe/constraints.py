@@ -12,8 +12,8 @@ which is how rigid couplings, distributing couplings, joints, ties and fixed DOF
   the constrained components (Table 3.4: revolute = 5 constraints, everything but the rotation
   about the axis; cylindrical = 4, also the axial translation is free). Axis = x (shaft axis).
 * :func:`tie`: every slave-surface node is bound to the point of the master surface it
-  projects on (P1/P2 triangle interpolation), the usual node-to-surface tie of non-conformal
-  interfaces; nodes farther than ``gap_tol`` stay free.
+  projects on (P1/P2 triangle interpolation, :mod:`synchrofem.fe.surface`), the usual
+  node-to-surface tie of non-conformal interfaces; nodes farther than ``gap_tol`` stay free.
 * :func:`fix`: DOFs held at zero.
 
 :func:`elimination` chains the relations (a slave may depend on another slave), refuses a DOF
@@ -27,9 +27,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.spatial import cKDTree
 
 from synchrofem.errors import InputError
+from synchrofem.fe.surface import project, project_flat, shape_at
 
 # constrained components of the joints of Table 3.4 (x = shaft axis)
 JOINT_COMPONENTS = {"revolute": (0, 1, 2, 4, 5), "cylindrical": (1, 2, 4, 5),
@@ -118,53 +118,27 @@ def joint(kind: str, dofs_i, dofs_j, n: int, label: str = "joint") -> Relation:
                 label)
 
 
-def _tri_shape(xi, eta, nn: int):
-    l1, l2, l3 = 1 - xi - eta, xi, eta
-    if nn == 3:
-        return np.array([l1, l2, l3])
-    return np.array([l1 * (2 * l1 - 1), l2 * (2 * l2 - 1), l3 * (2 * l3 - 1),
-                     4 * l1 * l2, 4 * l2 * l3, 4 * l3 * l1])
-
-
 def tie(slave_xyz, slave_dofs, master_tris, points, dof_of_node, n: int, gap_tol: float,
         label: str = "tie") -> Relation:
-    """Bind slave nodes to the nearest point of master triangles (meshio order, 3 or 6 nodes)."""
-    tris = np.asarray(master_tris)
-    nn = tris.shape[1]
-    c = points[tris[:, :3]]
-    cent = c.mean(axis=1)
-    tree = cKDTree(cent)
-    span = np.linalg.norm(c - cent[:, None, :], axis=2).max()
-    rows, cols, vals, slaves = [], [], [], []
-    k = 0
-    slave_dofs = np.asarray(slave_dofs).reshape(-1, 3)
-    for x, d in zip(np.asarray(slave_xyz, float), slave_dofs):
-        cand = tree.query_ball_point(x, span + gap_tol)
-        best = None
-        for t in cand:
-            p0, p1, p2 = c[t]
-            e1, e2 = p1 - p0, p2 - p0
-            A = np.array([[e1 @ e1, e1 @ e2], [e1 @ e2, e2 @ e2]])
-            xi, eta = np.linalg.solve(A, [e1 @ (x - p0), e2 @ (x - p0)])
-            xi, eta = np.clip(xi, 0, 1), np.clip(eta, 0, 1)
-            if xi + eta > 1:
-                s = xi + eta
-                xi, eta = xi / s, eta / s
-            dist = np.linalg.norm(p0 + xi * e1 + eta * e2 - x)
-            if best is None or dist < best[0]:
-                best = (dist, t, xi, eta)
-        if best is None or best[0] > gap_tol:
-            continue
-        _, t, xi, eta = best
-        N = _tri_shape(xi, eta, nn)
-        md = dof_of_node[tris[t]]
-        for comp in range(3):
-            slaves.append(d[comp])
-            for a in range(nn):
-                if abs(N[a]) > 1e-14:
-                    rows.append(k), cols.append(md[a, comp]), vals.append(N[a])
-            k += 1
-    return _rel(slaves, rows, cols, vals, n, label)
+    """Bind slave nodes to their closest point of master triangles (meshio order, 3 or 6
+    nodes: :func:`synchrofem.fe.surface.project`, curved for 6); nodes farther than
+    ``gap_tol`` stay free."""
+    tris = np.asarray(master_tris, dtype=np.int64)
+    x = np.asarray(slave_xyz, float).reshape(-1, 3)
+    if tris.shape[1] == 6:
+        tri, l2, l3, d, _ = project(x, tris, points)
+    else:
+        tri, l2, l3, d = project_flat(x, tris, points)
+    keep = d <= gap_tol
+    N = shape_at(tris, l2[keep], l3[keep])                 # (m, nn)
+    sd = np.asarray(slave_dofs).reshape(-1, 3)[keep]        # (m, 3)
+    md = dof_of_node[tris[tri[keep]]]                       # (m, nn, 3)
+    m, nn = N.shape
+    rows = np.broadcast_to(np.arange(3 * m).reshape(m, 3, 1), (m, 3, nn))
+    cols = md.transpose(0, 2, 1)
+    vals = np.broadcast_to(N[:, None, :], (m, 3, nn))
+    nz = np.abs(vals) > 1e-14
+    return _rel(sd.ravel(), rows[nz], cols[nz], vals[nz], n, label)
 
 
 def elimination(relations, n: int) -> sp.csr_matrix:
@@ -196,12 +170,9 @@ def elimination(relations, n: int) -> sp.csr_matrix:
     else:
         raise InputError("constraints", "circular constraint relations")
     free = np.flatnonzero(~is_slave)
-    col = np.full(n, -1)
-    col[free] = np.arange(len(free))
-    Gf = G.tocsc()[:, free]
-    T = sp.lil_matrix((n, len(free)))
-    T = sp.vstack([sp.csr_matrix((np.ones(len(free)), (free, np.arange(len(free)))),
-                                 shape=(n, len(free)))]).tocsr()
-    Ts = sp.csr_matrix((Gf.tocoo().data, (slaves[Gf.tocoo().row], Gf.tocoo().col)),
-                       shape=(n, len(free)))
-    return (T + Ts).tocsr()
+    # free DOFs map to themselves; each slave row is its (chained) relation on the free DOFs
+    identity = sp.csr_matrix((np.ones(len(free)), (free, np.arange(len(free)))),
+                             shape=(n, len(free)))
+    Gf = G.tocsc()[:, free].tocoo()
+    slaved = sp.csr_matrix((Gf.data, (slaves[Gf.row], Gf.col)), shape=(n, len(free)))
+    return (identity + slaved).tocsr()

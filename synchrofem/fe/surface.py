@@ -60,10 +60,9 @@ def _closest_on_flat(x, p0, p1, p2):
     return best_s, best_t, best_d
 
 
-def project(x: np.ndarray, tris: np.ndarray, points: np.ndarray, k: int = 16,
-            newton_steps: int = 4):
-    """Closest point of the quadratic triangles ``tris`` (t, 6) to every x (m, 3):
-    (triangle index, area coordinates l2, l3, distance, point on the P2 surface)."""
+def project_flat(x: np.ndarray, tris: np.ndarray, points: np.ndarray, k: int = 16):
+    """Closest point of the straight (corner) triangles ``tris`` (t, >= 3) to every x (m, 3)
+    among the ``k`` nearest by centroid: (triangle index, area coordinates l2, l3, distance)."""
     corners = points[tris[:, :3]]
     tree = cKDTree(corners.mean(axis=1))
     k = min(k, len(tris))
@@ -73,8 +72,14 @@ def project(x: np.ndarray, tris: np.ndarray, points: np.ndarray, k: int = 16,
     s, t, d = _closest_on_flat(x[:, None, :], c[..., 0, :], c[..., 1, :], c[..., 2, :])
     j = np.argmin(d, axis=1)
     rows = np.arange(len(x))
-    tri = cand[rows, j]
-    s, t = s[rows, j], t[rows, j]
+    return cand[rows, j], s[rows, j], t[rows, j], d[rows, j]
+
+
+def project(x: np.ndarray, tris: np.ndarray, points: np.ndarray, k: int = 16,
+            newton_steps: int = 4):
+    """Closest point of the quadratic triangles ``tris`` (t, 6) to every x (m, 3):
+    (triangle index, area coordinates l2, l3, distance, point on the P2 surface)."""
+    tri, s, t, _ = project_flat(x, tris, points, k)
     X6 = points[tris[tri]]                             # (m, 6, 3)
     for _ in range(newton_steps):
         N = tri6_shape(s, t)
@@ -91,6 +96,14 @@ def project(x: np.ndarray, tris: np.ndarray, points: np.ndarray, k: int = 16,
         s, t = s / tot, t / tot
     on_surface = np.einsum("ma,mac->mc", tri6_shape(s, t), X6)
     return tri, s, t, np.linalg.norm(x - on_surface, axis=1), on_surface
+
+
+def shape_at(tris: np.ndarray, l2, l3) -> np.ndarray:
+    """(m, 3 or 6) shape functions of linear or quadratic triangles at (l2, l3)."""
+    if tris.shape[1] == 6:
+        return tri6_shape(l2, l3)
+    l2, l3 = np.ravel(l2), np.ravel(l3)
+    return np.stack([1.0 - l2 - l3, l2, l3], axis=-1)
 
 
 def unit_normals(tris: np.ndarray, points: np.ndarray, l2, l3) -> np.ndarray:

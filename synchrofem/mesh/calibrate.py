@@ -64,7 +64,8 @@ def occ_mass_properties(syn: Synchronizer, key: str, detail: str = "axisym") -> 
                 c = np.asarray(gmsh.model.occ.getCenterOfMass(3, v))
                 I = np.reshape(gmsh.model.occ.getMatrixOfInertia(3, v), (3, 3))
                 mass += rho * vol
-                ixx += rho * (I[0, 0] + vol * 0.0) + rho * vol * (c[1] ** 2 + c[2] ** 2)
+                # OCC gives the inertia about the centre of mass: parallel-axis shift to x
+                ixx += rho * I[0, 0] + rho * vol * (c[1] ** 2 + c[2] ** 2)
     return {"mass_kg": mass, "Ixx_axis": ixx}
 
 

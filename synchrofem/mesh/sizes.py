@@ -33,3 +33,20 @@ def default_size_m(synchronizer: str, kind: str = "part") -> float:
 def describe(kind: str) -> str:
     """'6 mm for SC-74, 8 mm for DC-170, ...' (for help texts)."""
     return ", ".join(f"{v[kind] * 1e3:g} mm for {k}" for k, v in DEFAULT_SIZE_M.items())
+
+
+# Geometric detail of the assembly models whose frequencies are reported (modal shafts cases,
+# `synchrofem modal --assembly`, the default of case_model): "full" (teeth modelled) wherever
+# it changes a free-free first flexible frequency of the neutral or engaged assembly by more
+# than 5 % against "axisym" (tooth rows as bands of equal section), measured by the modal study
+# (results/modal/summary.md, "axisym vs full"); the study flags any entry that disagrees with
+# its own measurement.
+DEFAULT_DETAIL = {"SC-74": "axisym", "DC-170": "axisym", "TC-100": "axisym"}
+DETAIL_RULE = 0.05
+
+
+def default_detail(synchronizer: str) -> str:
+    if synchronizer not in DEFAULT_DETAIL:
+        raise InputError("synchronizer", f"no default detail for {synchronizer!r}; "
+                         f"known: {sorted(DEFAULT_DETAIL)}")
+    return DEFAULT_DETAIL[synchronizer]

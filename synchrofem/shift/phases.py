@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from synchrofem.graph import components
 from synchrofem.shift import forces as fz
 from synchrofem.shift.bodies import ShiftParameters
 
@@ -93,19 +94,7 @@ def groups(mode: Mode) -> list[tuple[int, ...]]:
         links.append((STRUTS, RING))
     if mode.blocked:
         links.append((SLEEVE, RING))
-    parent = [0, 1, 2]
-
-    def root(i):
-        while parent[i] != i:
-            i = parent[i]
-        return i
-
-    for i, j in links:
-        parent[root(i)] = root(j)
-    out: dict[int, list[int]] = {}
-    for i in range(3):
-        out.setdefault(root(i), []).append(i)
-    return [tuple(g) for g in out.values()]
+    return [tuple(c) for c in components((SLEEVE, STRUTS, RING), links)]
 
 
 def _fixed(group, mode: Mode) -> bool:

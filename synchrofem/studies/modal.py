@@ -31,13 +31,15 @@ from synchrofem.assembly import build_system, case_model
 from synchrofem.catalog import material
 from synchrofem.errors import InputError
 from synchrofem.fe import shapes
-from synchrofem.fe.modal import solve_modal, write_mode_vtu
+from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.singular import check_mechanism
 from synchrofem.fe.solid import solid_model
 from synchrofem.fe.system import free_system
 from synchrofem.mesh import params as mesh_params
 from synchrofem.mesh.build import MeshError
+from synchrofem.mesh.io import mode_names, write_modes_vtu
 from synchrofem.mesh.render import equal_axes, outer_faces
+from synchrofem.mesh.sizes import DETAIL_RULE, default_detail, default_size_m
 from synchrofem.plotting import plt
 from synchrofem.progress import Progress
 from synchrofem.store import (
@@ -68,15 +70,14 @@ def _ring_case(cfg, h_mm):
 
 
 def _solve(model, syn, n_flexible, shafts=None, coupling="rigid"):
-    """(system, result, free motion names or the mechanism error)."""
+    """(result, allowed rigid modes, free motion names, mechanism error or None)."""
     case = build_system(syn, model, shafts, coupling)
-    system, allowed = case.system, case.allowed
-    r = solve_modal(system, allowed + n_flexible)
+    r = solve_modal(case.system, case.allowed + n_flexible)
     try:
-        free, error = check_mechanism(system, r, allowed, case.groups), None
+        free, error = check_mechanism(case.system, r, case.allowed, case.groups), None
     except InputError as exc:
         free, error = None, str(exc)
-    return system, r, allowed, free, error
+    return r, case.allowed, free, error
 
 
 def _summary(model, r, allowed, free, error) -> dict:
@@ -107,49 +108,63 @@ class _Models:
         return self.model
 
 
-def _mesh_job(name, part, state, size):
-
+def _mesh_job(name, part, state, size, detail):
     if part is not None:
-        meshes.part_mesh(name, part, size_m=size)
+        meshes.part_mesh(name, part, detail=detail, size_m=size)
     else:
-        meshes.assembly_mesh(name, state, size_m=size)
+        meshes.assembly_mesh(name, state, detail=detail, size_m=size)
 
 
-def premesh(name, part, state, size) -> str | None:
+def premesh(name, part, state, size, detail="axisym") -> str | None:
     """Make (or find) the cached mesh in a forked child: gmsh aborts the whole process on
     some high-order optimisation failures (C++ ``std::runtime_error``), which must not kill
     the study. Returns None when the mesh exists, else why not."""
-
     ctx = multiprocessing.get_context("fork")
-    p = ctx.Process(target=_mesh_job, args=(name, part, state, size))
+    p = ctx.Process(target=_mesh_job, args=(name, part, state, size, detail))
     p.start()
     p.join()
     if p.exitcode == 0:
         return None
-    return f"meshing {name} {part or state} at {size * 1e3:g} mm failed (exit code {p.exitcode})"
+    return (f"meshing {name} {part or state} ({detail}) at {size * 1e3:g} mm failed "
+            f"(exit code {p.exitcode})")
+
+
+def mode_stem(params) -> str:
+    """File stem of a case's mode shapes, for people: ``SC-74_neutral_full`` (+ ``_Lmax-Dmin``
+    on shafts); the case's hash key is in the JSON beside the files."""
+    stem = f"{params['name']}_{params['state']}_{params.get('detail', 'axisym')}"
+    return stem + (f"_{params['shafts']}" if params.get("shafts") else "")
 
 
 def _syn_case(outdir, key, kind, params, n_flexible, models):
 
     syn = catalog.load(params["name"])
     size = params["size_mm"] * 1e-3
-    why = premesh(syn.name, params.get("part"), params.get("state"), size)
+    detail = params.get("detail", "axisym")
+    why = premesh(syn.name, params.get("part"), params.get("state"), size, detail)
     if why:
         return {"skipped": why, **params}
     try:
         if kind == "part":
-            model = models.get(syn, part=params["part"], size_m=size)
+            model = models.get(syn, part=params["part"], size_m=size, detail=detail)
         else:
-            model = models.get(syn, state=params["state"], size_m=size)
+            model = models.get(syn, state=params["state"], size_m=size, detail=detail)
     except (InputError, MeshError) as exc:
         return {"skipped": str(exc), **params}
-    system, r, allowed, free, error = _solve(model, syn, n_flexible, params.get("shafts"),
-                                             params.get("coupling", "rigid"))
+    r, allowed, free, error = _solve(model, syn, n_flexible, params.get("shafts"),
+                                     params.get("coupling", "rigid"))
+    out = {**params, **_summary(model, r, allowed, free, error)}
     if kind != "part":
-        r.save(outdir / "modes" / f"{key}.npz")
-    if kind == "assembly":
-        write_mode_vtu(outdir / "modes" / f"{key}.vtu", model.mesh, model.solid, r)
-    return {**params, **_summary(model, r, allowed, free, error)}
+        stem = outdir / "modes" / f"{mode_stem(params)}_modes"
+        files = {"npz": r.save(stem.with_suffix(".npz"))}
+        if kind == "assembly":
+            files["vtu"] = write_modes_vtu(stem.with_suffix(".vtu"), model.mesh, model.solid, r)
+        out["mode_files"] = {k: str(v.relative_to(outdir)) for k, v in files.items()}
+        atomic_write_json(stem.with_suffix(".json"),
+                          {"key": key, "case": params, "files": out["mode_files"],
+                           "modes": mode_names(r), "frequencies_hz": r.frequencies_hz,
+                           "rigid_modes": r.n_rigid})
+    return out
 
 
 def cases(config) -> list[tuple[str, dict]]:
@@ -160,15 +175,21 @@ def cases(config) -> list[tuple[str, dict]]:
         for p in syn.parts:
             for h in config["convergence_sizes_mm"]:
                 out.append(("part", {"name": name, "part": p.key, "size_mm": float(h)}))
+    shafts = config["shafts_cfg"]
     for name in config["synchronizers"]:
-        h = float(config["assembly_size_mm"][name])
+        h = float(config.get("assembly_size_mm", {}).get(name, 1e3 * default_size_m(
+            name, "assembly")))
         for st in config["states"]:
-            out.append(("assembly", {"name": name, "state": st, "size_mm": h}))
-            shafts = config["shafts_cfg"]
+            for detail in config.get("details", ["axisym"]):
+                out.append(("assembly", {"name": name, "state": st, "size_mm": h,
+                                         "detail": detail}))
             if st in shafts["states"]:
+                detail = shafts.get("detail", "default")
+                detail = default_detail(name) if detail == "default" else detail
                 for sh in shafts["configs"]:
                     out.append(("shafts", {"name": name, "state": st, "shafts": sh,
-                                           "size_mm": h, "coupling": shafts["coupling"]}))
+                                           "size_mm": h, "coupling": shafts["coupling"],
+                                           "detail": detail}))
     return out
 
 
@@ -181,8 +202,10 @@ def geometry_params(kind, params):
         return None
     syn = catalog.load(params["name"])
     if kind == "part":
-        return dataclasses.asdict(mesh_params.part_params(syn, params["part"]))
-    return dataclasses.asdict(mesh_params.assembly_params(syn, params["state"]))
+        geo = dataclasses.asdict(mesh_params.part_params(syn, params["part"]))
+    else:
+        geo = dataclasses.asdict(mesh_params.assembly_params(syn, params["state"]))
+    return {"params": geo, "builder": meshes.BUILDER_VERSION}
 
 
 def case_key(kind, params, n_flexible) -> str:
@@ -226,7 +249,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
             bar.advance(note=f"{kind} {params.get('name', '')} {what} "
                         f"{params.get('shafts') or ''}")
     models = None
-    tables = write_tables(outdir, store, config)
+    tables = write_tables(outdir, config)
     figs = figures(outdir)
     return {"cases": done, "skipped": skipped, "mechanisms": errors, **tables,
             "figures": [str(f) for f in figs]}
@@ -278,7 +301,7 @@ def assembly_rows(rs):
     return rows
 
 
-def write_tables(outdir: Path, store, config) -> dict:
+def write_tables(outdir: Path, config) -> dict:
     rs = _load_cases(outdir)
     conv = outdir / "convergence.csv"
     write_rows(conv, ["synchronizer", "part", "size_mm", "dofs", "rigid_modes",
@@ -300,20 +323,45 @@ def write_tables(outdir: Path, store, config) -> dict:
             continue
         ref = thesis.get(r["name"], {}).get(r["state"])
         comp.append({"synchronizer": r["name"], "state": r["state"], "size_mm": r["size_mm"],
+                     "detail": r.get("detail", "axisym"), "dofs": r["dofs"],
                      "rigid_modes": r["rigid_modes"], "first_flexible_hz": r["first_flexible_hz"],
                      "thesis_hz": ref, "ratio": (r["first_flexible_hz"] / ref) if ref else None})
-    comp.sort(key=lambda c: (c["synchronizer"], c["state"]))
+    comp.sort(key=lambda c: (c["synchronizer"], c["state"], c["detail"]))
+    details = detail_rows(comp)
     atomic_write_json(outdir / "comparison.json", comp)
-    atomic_write_text(outdir / "summary.md", markdown(rs, comp))
+    atomic_write_json(outdir / "details.json", details)
+    atomic_write_text(outdir / "summary.md", markdown(rs, comp, details))
     return {"convergence_csv": str(conv), "assemblies_csv": str(asm),
-            "comparison": str(outdir / "comparison.json")}
+            "comparison": str(outdir / "comparison.json"),
+            "detail_rule_violations": [d for d in details if not d["default_agrees"]]}
+
+
+def detail_rows(comp) -> list[dict]:
+    """axisym vs full first flexible frequency per synchronizer and state, and whether the
+    default detail table (synchrofem.mesh.sizes.DEFAULT_DETAIL) follows its 5 % rule."""
+    by = {}
+    for c in comp:
+        by.setdefault((c["synchronizer"], c["state"]), {})[c["detail"]] = c
+    out = []
+    for (name, state), d in sorted(by.items()):
+        if {"axisym", "full"} <= set(d):
+            a, f = d["axisym"]["first_flexible_hz"], d["full"]["first_flexible_hz"]
+            out.append({"synchronizer": name, "state": state, "axisym_hz": a, "full_hz": f,
+                        "axisym_dofs": d["axisym"]["dofs"], "full_dofs": d["full"]["dofs"],
+                        "change": f / a - 1})
+    for row in out:
+        full_needed = any(abs(o["change"]) > DETAIL_RULE for o in out
+                          if o["synchronizer"] == row["synchronizer"])
+        row["default_detail"] = default_detail(row["synchronizer"])
+        row["default_agrees"] = (row["default_detail"] == "full") == full_needed
+    return out
 
 
 def _hz(x):
     return "" if x in (None, "") else f"{x:,.0f}"
 
 
-def markdown(rs, comp) -> str:
+def markdown(rs, comp, details=()) -> str:
     """README-ready tables from the stored cases."""
     out = ["### (a) Parts, free-free, at the converged size (first 3 flexible modes, Hz)", "",
            "| synchronizer | part | size mm | DOF | rigid | f1 | f2 | f3 | last change of f1 |",
@@ -328,13 +376,24 @@ def markdown(rs, comp) -> str:
                    f"{_hz(row[8])} | {_hz(row[9])} | "
                    f"{'' if ch == '' else f'{100 * ch:+.2f} %'} |")
     out += ["", "### (b, c) Assemblies, free-free: first flexible mode vs the thesis", "",
-            "| synchronizer | state | size mm | rigid modes | synchrofem f1 (Hz) | thesis (Hz) | "
-            "ratio |", "| --- | --- | --- | --- | --- | --- | --- |"]
+            "| synchronizer | state | detail | size mm | DOF | rigid modes | synchrofem f1 (Hz) "
+            "| thesis (Hz) | ratio |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for c in comp:
         ratio = "" if c["ratio"] is None else f"{c['ratio']:.2f}"
-        out.append(f"| {c['synchronizer']} | {c['state']} | {c['size_mm']:g} | "
-                   f"{c['rigid_modes']} | {_hz(c['first_flexible_hz'])} | "
+        out.append(f"| {c['synchronizer']} | {c['state']} | {c['detail']} | {c['size_mm']:g} | "
+                   f"{c['dofs']:,} | {c['rigid_modes']} | {_hz(c['first_flexible_hz'])} | "
                    f"{_hz(c['thesis_hz']) or 'not given'} | {ratio} |")
+    if details:
+        out += ["", f"### (b, c) axisym vs full detail (default 'full' where f1 moves by more "
+                f"than {100 * DETAIL_RULE:g} %)", "",
+                "| synchronizer | state | axisym f1 (Hz) | full f1 (Hz) | change | DOF axisym / "
+                "full | default detail | rule holds |", "| --- | --- | --- | --- | --- | --- "
+                "| --- | --- |"]
+        for d in details:
+            out.append(f"| {d['synchronizer']} | {d['state']} | {_hz(d['axisym_hz'])} | "
+                       f"{_hz(d['full_hz'])} | {100 * d['change']:+.1f} % | "
+                       f"{d['axisym_dofs']:,} / {d['full_dofs']:,} | {d['default_detail']} | "
+                       f"{'yes' if d['default_agrees'] else 'NO'} |")
     out += ["", "### (d) Assemblies on the shafts of Table 3.6 (first 4 flexible modes, Hz)", "",
             "| synchronizer | state | shafts | rigid modes | f1 | f2 | f3 | f4 |",
             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -349,9 +408,9 @@ def markdown(rs, comp) -> str:
 # ---------------------------------------------------------------------------------------------
 # figures (from saved results only)
 # ---------------------------------------------------------------------------------------------
-def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int = 10) -> Path:
+def render_modes(vtu: Path, png: Path, title: str, max_modes: int = 10) -> Path:
     """Grid of deformed outer surfaces (front half, z >= 0), coloured by |u| (Fig. 4.4): the
-    ``max_modes`` modes after the first ``skip`` (the rigid ones)."""
+    first ``max_modes`` flexible modes (point data ``mode_NN_<f>Hz``; ``rigid_k`` skipped)."""
 
 
     m = meshio.read(vtu)
@@ -360,7 +419,7 @@ def render_modes(vtu: Path, png: Path, title: str, skip: int = 0, max_modes: int
     P = m.points
     keep = P[faces][:, :, 2].mean(1) >= -1e-9
     faces = faces[keep]
-    names = sorted(m.point_data)[skip:skip + max_modes]
+    names = sorted(n for n in m.point_data if n.startswith("mode_"))[:max_modes]
     ext = float((P.max(0) - P.min(0)).max())
     cols = 5
     rows = int(np.ceil(len(names) / cols))
@@ -433,19 +492,22 @@ def figures(outdir: Path) -> list[Path]:
         plt.close(fig)
     asm = [r for r in rs if r["kind"] == "assembly"]
     for r in asm:
-        vtu = outdir / "modes" / f"{r['key']}.vtu"
+        vtu = outdir / r.get("mode_files", {}).get("vtu", "missing")
         if vtu.exists():
-            made.append(render_modes(vtu, outdir / f"modes_{r['name']}_{r['state']}.png",
-                                     f"{r['name']} {r['state']}, free-free: first 10 flexible "
-                                     f"modes ({r['rigid_modes']} rigid modes omitted)",
-                                     skip=r["rigid_modes"]))
+            stem = mode_stem(r)
+            made.append(render_modes(vtu, outdir / f"modes_{stem}.png",
+                                     f"{r['name']} {r['state']} ({r.get('detail', 'axisym')}), "
+                                     f"free-free: first 10 flexible modes ({r['rigid_modes']} "
+                                     "rigid modes omitted)"))
     if asm:
         names = sorted({r["name"] for r in asm})
         fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.6), squeeze=False)
         for ax, name in zip(axes[0], names):
-            for r in sorted((r for r in asm if r["name"] == name), key=lambda r: r["state"]):
+            for r in sorted((r for r in asm if r["name"] == name),
+                            key=lambda r: (r["state"], r.get("detail", "axisym"))):
                 f = r["flexible_hz"][:10]
-                ax.plot(range(1, len(f) + 1), f, "o-", label=r["state"])
+                ax.plot(range(1, len(f) + 1), f, "o-" if r.get("detail") == "full" else "s--",
+                        label=f"{r['state']} ({r.get('detail', 'axisym')})")
             ax.set_xlabel("flexible mode"), ax.set_ylabel("frequency (Hz)"), ax.set_title(name)
             ax.legend()
         fig.suptitle("sleeve position: neutral vs engaged (free-free, rigid modes omitted)")

@@ -1,0 +1,72 @@
+"""The modal study's bookkeeping: people-readable mode files (names, part and surface ids),
+the axisym-vs-full detail comparison and its 5 % rule, the case list."""
+
+from __future__ import annotations
+
+import meshio
+import numpy as np
+
+from synchrofem import catalog
+from synchrofem.fe import shapes
+from synchrofem.fe.modal import solve_modal
+from synchrofem.fe.solid import solid_model
+from synchrofem.fe.system import free_system
+from synchrofem.mesh.io import mode_names, write_modes_vtu
+from synchrofem.mesh.sizes import DEFAULT_DETAIL, DETAIL_RULE
+from synchrofem.studies import modal
+
+STEEL = catalog.material("steel")
+
+
+def test_mode_files_name_rigid_and_flexible_modes_and_carry_part_ids(tmp_path):
+    box = shapes.box(0.04, 0.01, 0.01, 0.005, name="box")
+    solid = solid_model(box, {"box": STEEL})
+    r = solve_modal(free_system(solid), 8)
+    names = mode_names(r)
+    assert names[:6] == [f"rigid_{k}" for k in range(1, 7)]
+    assert names[6].startswith("mode_07_") and names[6].endswith("Hz")
+    assert float(names[6][8:-2]) == round(float(r.frequencies_hz[6]), 1)
+    path = write_modes_vtu(tmp_path / "box_modes.vtu", box, solid, r)
+    m = meshio.read(path)
+    assert set(m.point_data) == set(names)
+    tag = int(box.field_data["part:box"][0])
+    part_ids = np.concatenate([np.asarray(d) for d in m.cell_data["part_id"]])
+    assert tag in part_ids
+    u = m.point_data[names[6]]
+    assert np.abs(u).max() > 0
+
+
+def _comp(name, state, axisym, full):
+    return [{"synchronizer": name, "state": state, "detail": "axisym", "dofs": 1,
+             "first_flexible_hz": axisym},
+            {"synchronizer": name, "state": state, "detail": "full", "dofs": 2,
+             "first_flexible_hz": full}]
+
+
+def test_detail_rule_flags_a_default_that_disagrees_with_the_measurement():
+    name = "SC-74"
+    small = _comp(name, "neutral", 1000.0, 1000.0 * (1 + 0.5 * DETAIL_RULE))
+    big = _comp(name, "engaged", 1000.0, 1000.0 * (1 + 2 * DETAIL_RULE))
+    rows = modal.detail_rows(small + big)
+    assert [round(r["change"], 6) for r in rows] == [round(2 * DETAIL_RULE, 6),
+                                                     round(0.5 * DETAIL_RULE, 6)]
+    # one state moves by more than the rule: the synchronizer's default must be "full"
+    expect = DEFAULT_DETAIL[name] == "full"
+    assert all(r["default_agrees"] == expect for r in rows)
+    rows = modal.detail_rows(small)
+    assert all(r["default_agrees"] == (DEFAULT_DETAIL[name] == "axisym") for r in rows)
+
+
+def test_cases_cover_both_details_and_the_default_detail_on_shafts():
+    cfg = {"verification": {"ring_sizes_mm": []}, "synchronizers": ["SC-74"],
+           "convergence_sizes_mm": [], "states": ["neutral"], "details": ["axisym", "full"],
+           "shafts_cfg": {"configs": ["Lmax-Dmin"], "states": ["neutral"], "coupling": "rigid",
+                          "detail": "default"}}
+    cs = modal.cases(cfg)
+    asm = [p for k, p in cs if k == "assembly"]
+    assert sorted(p["detail"] for p in asm) == ["axisym", "full"]
+    (sh,) = [p for k, p in cs if k == "shafts"]
+    assert sh["detail"] == DEFAULT_DETAIL["SC-74"]
+    assert modal.mode_stem(sh) == f"SC-74_neutral_{sh['detail']}_Lmax-Dmin"
+    keys = {modal.case_key(k, p, 10) for k, p in cs}
+    assert len(keys) == len(cs)
