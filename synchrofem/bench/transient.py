@@ -105,6 +105,21 @@ def deck_vs_ccx(size_m: float = 0.003, n_modes: int = 20, dt: float = 1e-5,
     return out
 
 
+def synchronizer_cases() -> dict:
+    """The 36 Table 4.1 cases of the transient study (revolute bearing), each with its own
+    model build and eigen-solution, serially."""
+    from synchrofem.vibration.cases import CaseSpec, run_case
+
+    t0 = time.perf_counter()
+    n = 0
+    for syn in ("SC-74", "DC-170", "TC-100"):
+        for shafts in ("Lmin-Dmax", "Lmin-Dmin", "Lmax-Dmax", "Lmax-Dmin"):
+            for state in ("min", "nom", "max"):
+                run_case(CaseSpec(syn, shafts, state)).summary()
+                n += 1
+    return {"seconds": time.perf_counter() - t0, "cases": n}
+
+
 def run() -> list[dict]:
     m = modal_given_modes()
     rows = [{"name": f"modal superposition {m['modes']} modes x {m['steps']} output steps "
@@ -121,6 +136,10 @@ def run() -> list[dict]:
                      "value": d["ccx_s"], "unit": "s", "goal": "reference"})
         rows.append({"name": f"deck runner / ccx time ratio ({tag})",
                      "value": d["ours_s"] / d["ccx_s"], "unit": "-", "goal": "<= 0.5"})
+    c = synchronizer_cases()
+    rows.append({"name": f"transient study: {c['cases']} synchronizer cases incl. their "
+                         "eigen-solutions", "value": c["seconds"], "unit": "s",
+                 "goal": "<= 900 s"})
     for r in rows:
         r["command"] = COMMAND
     return rows

@@ -264,6 +264,14 @@ _ASSUMPTION_BOUNDS = {  # SI
     "cbr_length": (0.003, 0.06),
     "dog_length": (0.001, 0.02),
     "detent_strut_width": (0.002, 0.04),
+    # transient modal study (synchrofem/catalog/assumptions/vibration.toml)
+    "fork_pulse_peak_force": (0.0, 1e4),
+    "fork_pulse_rise_time": (1e-6, 1.0),
+    "fork_pulse_fall_time": (1e-6, 1.0),
+    "transient_record_length": (0.01, 100.0),
+    "transient_output_step": (1e-7, 2.5e-3),
+    "modal_damping_ratio": (0.0, 0.99),
+    "transient_modes": (1, 1000),
 }
 
 

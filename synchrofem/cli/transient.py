@@ -1,6 +1,9 @@
 """``synchrofem transient``: transient response by modal superposition.
 
     synchrofem transient --mesh DECK.inp [--json] [--out DIR] [--backend B]
+    synchrofem transient --synchronizer SC-74 --shafts Lmax-Dmax --backlash nom
+                         [--bearing revolute|pinned] [--damping-ratio 0.02 | --rayleigh A,B]
+                         [--json] [--out DIR]
 
 runs the deck's ``*FREQUENCY, STORAGE=YES`` and ``*MODAL DYNAMIC`` steps the way CalculiX 2.20
 does (:mod:`synchrofem.fe.deck`). ``--json`` prints one object with ``frequencies_hz``,
@@ -9,15 +12,25 @@ time, SI); ``--out DIR`` writes transient.json, history.csv (every printed set, 
 history.png and modes.npz. Each case kind has its own function returning a
 :class:`synchrofem.fe.deck.DeckResult`-like summary, so further case options can be added
 to the same subcommand.
+
+The synchronizer case (:mod:`synchrofem.vibration.cases`, docs/vibration.md) runs one case
+of the Table 4.1 study on the linearized mechanism model: ``--json`` prints
+``resonance_frequency_hz``, ``max_amplitude_um`` (FFT peak of the sleeve's axial displacement
+at the fork pad in [df, 100 Hz]), ``monitor`` (point and direction), ``record_s``, ``df_hz``,
+the elastic part without the rigid drift, the model's flexible frequencies and its springs;
+``--out DIR`` writes case.json, history.csv/.png, spectrum.csv/.png and modes.npz.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from synchrofem import catalog
 from synchrofem.errors import InputError
 from synchrofem.fe.deck import read_modal_dynamic_deck, run_modal_dynamic_deck
-from synchrofem.store import atomic_write_json, to_json
+from synchrofem.store import atomic_write_csv, atomic_write_json, to_json
+from synchrofem.vibration.cases import CaseSpec, run_case
+from synchrofem.vibration.model import BEARINGS, STATES
 
 
 def _deck_case(args) -> tuple[dict, object]:
@@ -53,11 +66,64 @@ def _report(summary: dict, transient, args) -> int:
     return 0
 
 
+def _rayleigh(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise InputError("rayleigh", f"needs ALPHA,BETA (two numbers >= 0), got {text!r}"
+                         ) from None
+    if not (a >= 0 and b >= 0):
+        raise InputError("rayleigh", f"ALPHA and BETA must be >= 0, got {text!r}")
+    return a, b
+
+
+def _synchronizer_case(args) -> int:
+    if args.synchronizer not in catalog.names():
+        raise InputError("synchronizer", f"must be one of {', '.join(catalog.names())}, got "
+                         f"{args.synchronizer!r}")
+    if args.damping_ratio is not None and args.rayleigh is not None:
+        raise InputError("damping-ratio", "give --damping-ratio or --rayleigh, not both")
+    if args.damping_ratio is not None and not 0.0 <= args.damping_ratio < 1.0:
+        raise InputError("damping-ratio", f"must be in [0, 1), got {args.damping_ratio:g}")
+    spec = CaseSpec(args.synchronizer, args.shafts or "Lmax-Dmax", args.backlash or "nom",
+                    args.bearing or "revolute", args.damping_ratio,
+                    None if args.rayleigh is None else _rayleigh(args.rayleigh))
+    res = run_case(spec)
+    s = res.summary()
+    if args.out:
+        out = Path(args.out)
+        atomic_write_json(out / "case.json", s)
+        atomic_write_csv(out / "history.csv", ["time_s", "ux_m", "elastic_ux_m"],
+                         [[float(t), float(u), float(e)] for t, u, e in
+                          zip(res.times, res.displacement_m, res.elastic_m)])
+        res.spectrum.to_csv(out / "spectrum.csv")
+        res.spectrum.plot(out / "spectrum.png", fmax_hz=150.0, label="sleeve ux")
+        res.modal.save(out / "modes.npz")
+    if args.json:
+        print(to_json(s))
+        return 0
+    print(f"{s['synchronizer']} {s['shafts']} {s['backlash']} ({s['bearing']} bearing): "
+          f"peak {s['resonance_frequency_hz']:.4g} Hz, {s['max_amplitude_um']:.4g} um "
+          f"(elastic part {s['elastic']['resonance_frequency_hz']:.4g} Hz, "
+          f"{s['elastic']['max_amplitude_um']:.4g} um); record {s['record_s']:.4g} s, "
+          f"df {s['df_hz']:.4g} Hz; monitor {s['monitor']['probe']}")
+    f = s["flexible_hz"]
+    print(f"{s['rigid_modes']} free motions; flexible modes " + ", ".join(f"{x:.1f}" for x in f)
+          + " Hz")
+    return 0
+
+
 def _run(args) -> int:
-    if not args.mesh:
-        raise InputError("mesh", "give --mesh DECK.inp")
-    summary, transient = _deck_case(args)
-    return _report(summary, transient, args)
+    case = [a for a in ("synchronizer", "shafts", "backlash", "bearing", "damping_ratio",
+                        "rayleigh") if getattr(args, a) is not None]
+    if args.mesh and case:
+        raise InputError("mesh", f"--mesh runs a deck; it takes no --{case[0].replace('_', '-')}")
+    if args.mesh:
+        summary, transient = _deck_case(args)
+        return _report(summary, transient, args)
+    if args.synchronizer:
+        return _synchronizer_case(args)
+    raise InputError("mesh", "give --mesh DECK.inp or --synchronizer NAME")
 
 
 def register(sub) -> None:
@@ -65,6 +131,12 @@ def register(sub) -> None:
                        description=__doc__.split("\n\n")[0])
     p.add_argument("--mesh", help="Abaqus/CalculiX deck with *FREQUENCY and *MODAL DYNAMIC")
     p.add_argument("--backend", default="auto", choices=["auto", "pardiso", "superlu"])
-    p.add_argument("--out", help="folder for transient.json, history.csv/.png, modes.npz")
+    p.add_argument("--synchronizer", help=f"one of {', '.join(catalog.names())}")
+    p.add_argument("--shafts", help="Table 3.6 configuration (default Lmax-Dmax)")
+    p.add_argument("--backlash", help=f"one of {', '.join(STATES)} (default nom)")
+    p.add_argument("--bearing", help=f"far input bearing: {' or '.join(BEARINGS)}")
+    p.add_argument("--damping-ratio", type=float, help="direct modal damping (default 0.02)")
+    p.add_argument("--rayleigh", help="ALPHA,BETA of C = alpha M + beta K")
+    p.add_argument("--out", help="folder for the case's JSON, CSV, PNG and modes.npz")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_run)

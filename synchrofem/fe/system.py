@@ -11,6 +11,32 @@ with :meth:`SystemBuilder.add_spring` / :meth:`SystemBuilder.add_dashpot`: a spr
 stiffness k between DOFs a and b adds ``k [[1, -1], [-1, 1]]`` to K on (a, b) (``k`` on (a, a)
 to ground), a dashpot likewise to the damping matrix ``C`` (``System.C``, None without
 dashpots; reduced as ``T^T C T`` by :meth:`System.reduced_damping`).
+
+Rigid bodies and mechanisms (6-DOF reference nodes; docs/vibration.md):
+
+* :meth:`SystemBuilder.add_rigid_body`: mass ``m`` and inertia ``I_c`` (3x3 about the centre of
+  mass ``c``) on a reference node at ``x``. With ``r = c - x`` the centre moves as
+  ``u_c = u - [r]x theta``, i.e. ``(u_c, theta) = B (u, theta)`` with
+  ``B = [[I, -[r]x], [0, I]]``, so the node mass is ``B^T diag(m I, I_c) B`` (kinetic energy
+  ``m |u_c'|^2 / 2 + theta'^T I_c theta' / 2``; the parallel-axis terms appear by themselves).
+* :meth:`SystemBuilder.add_link_spring`: a 3x3 translational spring ``K3`` at a material point
+  ``p`` shared by two bodies (or a body and ground): ``d = u_b(p) - u_a(p)`` with
+  ``u(p) = u - [p - x]x theta``, energy ``d^T K3 d / 2``; ``K3 = k n n^T`` is a spring of rate
+  ``k`` along ``n``.
+* :func:`offset_joint`: a joint at point ``p`` between bodies whose reference nodes sit
+  elsewhere: the constrained components (Table 3.4 kinds, axis x, plus ``spherical`` = the
+  three translations) of body j's motion at ``p`` equal body i's,
+  ``u_j + theta_j x r_j = u_i + theta_i x r_i`` (``r = p - x``) for translations and
+  ``theta_j = theta_i`` for rotations, solved explicitly for body j's node DOFs (they may
+  depend on j's other slaved DOFs: :func:`~synchrofem.fe.constraints.elimination` resolves
+  the chain).
+* :meth:`SystemBuilder.add_gyroscopic`: skew blocks of the gyroscopic matrix per unit spin
+  (``synchrofem.fe.gyroscopic``); ``System.G`` and :meth:`System.reduced_gyroscopic`
+  give ``G`` and ``T^T G T`` for ``M q'' + (C + Omega G) q' + K q = f``.
+
+Verified in tests/test_vibration_model.py (offset joints admit exactly the free motions of
+their kind; a rigid body's node mass reproduces the parallel-axis theorem; a soft-mounted
+body's mode equals sqrt(k/m)).
 """
 
 from __future__ import annotations
@@ -23,6 +49,7 @@ import scipy.sparse as sp
 from synchrofem.errors import InputError, require_nonnegative
 from synchrofem.fe import beam as beam_mod
 from synchrofem.fe import constraints as con
+from synchrofem.fe import gyroscopic as gyro_mod
 from synchrofem.fe.solid import SolidModel
 
 
@@ -38,6 +65,7 @@ class System:
     solid: SolidModel | None = None
     node_names: dict = field(default_factory=dict)
     C: sp.csr_matrix | None = None   # viscous damping (dashpots), full; None = none
+    G: sp.csr_matrix | None = None   # gyroscopic matrix per unit spin (rad/s), full; skew
 
     @property
     def ndofs(self) -> int:
@@ -61,6 +89,13 @@ class System:
             return None
         C = (self.T.T @ self.C @ self.T).tocsr()
         return (C + C.T) * 0.5
+
+    def reduced_gyroscopic(self) -> sp.csr_matrix | None:
+        """``T^T G T`` (skew part) per unit spin, or None without gyroscopic blocks."""
+        if self.G is None:
+            return None
+        G = (self.T.T @ self.G @ self.T).tocsr()
+        return (G - G.T) * 0.5
 
     def rigid_body_vectors(self, origin=(0.0, 0.0, 0.0), body: int | None = None) -> np.ndarray:
         """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""
@@ -101,6 +136,7 @@ class SystemBuilder:
         self.bodies = list(solid.parts) if solid is not None else []
         self.blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # dofs, K, M
         self.dashpots: list[tuple[np.ndarray, np.ndarray]] = []              # dofs, C
+        self.gyro: list[tuple[np.ndarray, np.ndarray]] = []                  # dofs, G
         self.relations: list[con.Relation] = []
         self._pending: list = []
 
@@ -127,8 +163,11 @@ class SystemBuilder:
         return self.ns + 6 * len(self.xyz)
 
     # -- elements -----------------------------------------------------------------------------
-    def add_beam(self, x0, x1, section, mat, n_elements: int, body: str = "shaft") -> list:
-        """Straight beam from x0 to x1; returns the DOFs of its nodes (list of (6,) arrays)."""
+    def add_beam(self, x0, x1, section, mat, n_elements: int, body: str = "shaft",
+                 gyroscopic: bool = False) -> list:
+        """Straight beam from x0 to x1; returns the DOFs of its nodes (list of (6,) arrays).
+        ``gyroscopic``: also its gyroscopic blocks per unit spin about x
+        (:func:`synchrofem.fe.gyroscopic.timoshenko_beam`)."""
         if n_elements < 1:
             raise InputError("n_elements", f"must be >= 1, got {n_elements}")
         pts = np.linspace(np.asarray(x0, float), np.asarray(x1, float), n_elements + 1)
@@ -136,11 +175,62 @@ class SystemBuilder:
         for a, b, pa, pb in zip(nodes[:-1], nodes[1:], pts[:-1], pts[1:]):
             k, m = beam_mod.element_matrices(pa, pb, section, mat)
             self.blocks.append((np.concatenate([a, b]), k, m))
+            if gyroscopic:
+                self.gyro.append((np.concatenate([a, b]), gyro_mod.timoshenko_beam(pa, pb,
+                                                                                  section, mat)))
         return nodes
 
     def add_inertia(self, dofs6, mass_kg: float, inertia_kgm2) -> None:
         self.blocks.append((np.asarray(dofs6), np.zeros((6, 6)),
                             beam_mod.rigid_inertia(mass_kg, inertia_kgm2)))
+
+    def add_rigid_body(self, dofs6, node_xyz, mass_kg: float, inertia_kgm2,
+                       centre_xyz=None) -> None:
+        """Rigid body of mass ``mass_kg`` and inertia ``inertia_kgm2`` (3 principal values in
+        global axes, or a 3x3 tensor) about its centre of mass ``centre_xyz`` (default: the
+        node) carried by the 6-DOF node ``dofs6`` at ``node_xyz`` (module doc)."""
+        require_nonnegative("mass_kg", mass_kg, "kg")
+        inertia = np.asarray(inertia_kgm2, float)
+        inertia = np.diag(inertia) if inertia.shape == (3,) else inertia
+        if inertia.shape != (3, 3):
+            raise InputError("inertia_kgm2", f"needs 3 values or a 3x3 tensor, got {inertia.shape}")
+        if np.linalg.eigvalsh(0.5 * (inertia + inertia.T)).min() < -1e-15:
+            raise InputError("inertia_kgm2", "must be positive semi-definite")
+        r = np.zeros(3) if centre_xyz is None else (np.asarray(centre_xyz, float)
+                                                    - np.asarray(node_xyz, float))
+        B = point_map(r)
+        B6 = np.vstack([B, np.hstack([np.zeros((3, 3)), np.eye(3)])])
+        Mc = np.zeros((6, 6))
+        Mc[:3, :3] = mass_kg * np.eye(3)
+        Mc[3:, 3:] = 0.5 * (inertia + inertia.T)
+        self.blocks.append((np.asarray(dofs6), np.zeros((6, 6)), B6.T @ Mc @ B6))
+
+    def add_link_spring(self, dofs_a, xyz_a, dofs_b, xyz_b, point, K3) -> None:
+        """Translational spring ``K3`` (3x3, symmetric PSD, N/m) at the material point
+        ``point`` between body a (6-DOF node ``dofs_a`` at ``xyz_a``; None = ground) and body
+        b (module doc)."""
+        K3 = np.asarray(K3, float)
+        if K3.shape != (3, 3) or not np.allclose(K3, K3.T, rtol=0, atol=1e-12 * abs(K3).max()):
+            raise InputError("K3", "must be a symmetric 3x3 matrix")
+        if np.linalg.eigvalsh(K3).min() < -1e-9 * max(abs(K3).max(), 1.0):
+            raise InputError("K3", "must be positive semi-definite")
+        p = np.asarray(point, float)
+        Bb = point_map(p - np.asarray(xyz_b, float))
+        if dofs_a is None:
+            dofs, B = np.asarray(dofs_b), Bb
+        else:
+            Ba = point_map(p - np.asarray(xyz_a, float))
+            dofs, B = np.concatenate([dofs_a, dofs_b]), np.hstack([-Ba, Bb])
+        k = B.T @ K3 @ B
+        self.blocks.append((dofs, k, np.zeros_like(k)))
+
+    def add_gyroscopic(self, dofs, G_block) -> None:
+        """Skew gyroscopic block per unit spin on the global ``dofs`` (module doc)."""
+        G_block = np.asarray(G_block, float)
+        dofs = np.asarray(dofs)
+        if G_block.shape != (len(dofs), len(dofs)) or not np.allclose(G_block, -G_block.T):
+            raise InputError("G_block", "must be a skew-symmetric square block on the DOFs")
+        self.gyro.append((dofs, G_block))
 
     @staticmethod
     def _pair(dof_a: int, dof_b: int | None, value: float) -> tuple[np.ndarray, np.ndarray]:
@@ -210,9 +300,57 @@ class SystemBuilder:
             c = np.concatenate([np.tile(d, len(d)) for d, _ in self.dashpots])
             C = sp.csr_matrix((np.concatenate([v.ravel() for _, v in self.dashpots]), (r, c)),
                               shape=(n, n))
+        G = None
+        if self.gyro:
+            r = np.concatenate([np.repeat(d, len(d)) for d, _ in self.gyro])
+            c = np.concatenate([np.tile(d, len(d)) for d, _ in self.gyro])
+            G = sp.csr_matrix((np.concatenate([v.ravel() for _, v in self.gyro]), (r, c)),
+                              shape=(n, n))
         # DOFs with neither stiffness nor mass (unused nodes) are dropped
         return System(K.tocsr(), M.tocsr(), T, xyz, kind, body, tuple(self.bodies), self.solid,
-                      dict(self.names), C)
+                      dict(self.names), C, G)
+
+
+def skew(r) -> np.ndarray:
+    """``[r]x``: ``skew(r) @ v = r x v``."""
+    x, y, z = np.asarray(r, float)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def point_map(r) -> np.ndarray:
+    """(3, 6) map of a node's (u, theta) to the displacement of the material point at offset
+    ``r`` from it: ``u + theta x r = u - [r]x theta``."""
+    return np.hstack([np.eye(3), -skew(r)])
+
+
+# constrained components of the joints (x = axis); ``spherical``: a ball joint (pinned)
+OFFSET_JOINTS = {**con.JOINT_COMPONENTS, "spherical": (0, 1, 2)}
+
+
+def offset_joint(kind: str, dofs_i, xyz_i, dofs_j, xyz_j, point, n: int,
+                 label: str = "joint") -> con.Relation:
+    """Joint ``kind`` at ``point`` between body i (node ``dofs_i`` at ``xyz_i``; None =
+    ground) and body j (node ``dofs_j`` at ``xyz_j``), slaving j's constrained DOFs
+    (module doc)."""
+    if kind not in OFFSET_JOINTS:
+        raise InputError("joint", f"kind must be one of {sorted(OFFSET_JOINTS)}, got {kind!r}")
+    comps = OFFSET_JOINTS[kind]
+    p = np.asarray(point, float)
+    Bj = point_map(p - np.asarray(xyz_j, float))
+    Bi = None if dofs_i is None else point_map(p - np.asarray(xyz_i, float))
+    rows, cols, vals = [], [], []
+    for k, c in enumerate(comps):
+        if c < 3:          # u_j[c] = (B_i q_i)[c] - (B_j q_j)[c] + u_j[c]
+            for a in range(6):
+                if Bi is not None and Bi[c, a] != 0.0:
+                    rows.append(k), cols.append(int(dofs_i[a])), vals.append(Bi[c, a])
+                if a >= 3 and Bj[c, a] != 0.0:
+                    rows.append(k), cols.append(int(dofs_j[a])), vals.append(-Bj[c, a])
+        elif dofs_i is not None:
+            rows.append(k), cols.append(int(dofs_i[c])), vals.append(1.0)
+    slaves = np.array([int(dofs_j[c]) for c in comps], dtype=np.int64)
+    G = sp.csr_matrix((vals, (rows, cols)), shape=(len(comps), n))
+    return con.Relation(slaves, G, label)
 
 
 def free_system(solid: SolidModel) -> System:

@@ -1,0 +1,302 @@
+"""The linearized synchronizer mechanism on its shafts: rigid bodies, Table 3.4 joints by
+elimination, detent springs and closed contacts, Timoshenko shafts (docs/vibration.md).
+
+Bodies (6-DOF reference node at the centre of mass; mass and inertia of Table 3.3, or any
+given :class:`RigidBody`): hub (carried by the first node of the input shaft), sleeve, the
+struts (ball mass lumped into them), the friction rings, the clutch body (first node of the
+output shaft). Shafts: Table 3.6 hollow Timoshenko beams of 0.5 mm elements, input from the
+hub centre to its far end, output from the clutch body through its back face (the modal
+study's layout, :mod:`synchrofem.assembly.shafts`), the Table 3.1 inertia lumped at the output
+end. Bearings: input end revolute (thesis "only free to rotate") or ``pinned`` (a ball joint:
+free to rotate about every axis); output end cylindrical.
+
+Joints (Table 3.4, axis x, :func:`synchrofem.fe.system.offset_joint`): hub-sleeve cylindrical
+(sleeve free to slide and turn), hub-strut cylindrical at each strut (free to slide and turn
+about its axis), ring k - ring k+1 / clutch body: cylindrical while the cone gap is open,
+revolute when the ring is seated on its cone. The thesis's sleeve-ring cylindrical joint
+would also centre the ring on the sleeve, closing a transverse loop hub-sleeve-ring-clutch
+body between the two shafts; the ring is centred by its cone (the blocker teeth have radial
+clearance), so the link is off unless ``ring_on_sleeve``.
+
+Springs per backlash state (:data:`STATES`; sleeve-ring axial clearance
+``c = ring_backlash_<state>``, sleeve offset toward the ring ``e = sleeve_ring_gap - c``):
+
+| state | e | detent ball | strut - ring | ring - cone |
+| --- | --- | --- | --- | --- |
+| max | -0.1 mm | seated on both flanks (preloaded Hertz) | open | seated |
+| nom | +0.1 mm | seated on both flanks | open | seated |
+| min | +0.3 mm = strut_ring_gap | seated on both flanks | closed (flat punch) | seated |
+| flank | beyond | on one flank (detent spring) | closed | seated |
+
+``flank`` is the pre-synchronization position of the shift model (struts held by the ring,
+sleeve riding the balls up their flanks): the only state in which the detent spring acts
+alone on the sleeve. The rings are seated on their cones in every state, as the modal study
+ties them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from synchrofem import catalog
+from synchrofem.assembly.shafts import BEAM_ELEMENT_M
+from synchrofem.errors import InputError
+from synchrofem.fe import beam, gyroscopic
+from synchrofem.fe.system import System, SystemBuilder, offset_joint
+from synchrofem.mesh.params import clutch_body_params, layout, shaft_params, strut_geometry
+from synchrofem.vibration import stiffness
+
+STATES = ("min", "nom", "max", "flank")
+BEARINGS = ("revolute", "pinned")
+_BEARING_KIND = {"revolute": "revolute", "pinned": "spherical"}
+AXIS = np.array([1.0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    name: str
+    mass_kg: float
+    inertia_kgm2: tuple            # (Ixx, Iyy, Izz) about the centre, global axes
+    centre_m: tuple                # (x, y, z)
+    spin: str = "input"            # which shaft's speed it turns with (gyroscopic terms)
+
+
+@dataclass(frozen=True)
+class Spring:
+    """Translational spring ``K3`` (N/m) at ``point`` between two bodies (``body_a`` None:
+    ground); ``what`` says where its rate comes from."""
+    name: str
+    body_a: str | None
+    body_b: str
+    point: tuple
+    K3: np.ndarray
+    what: str
+
+
+@dataclass(frozen=True)
+class Joint:
+    kind: str
+    body_i: str | None
+    body_j: str
+    point: tuple
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Everything a mechanism model is built from (SI)."""
+    name: str
+    bodies: tuple                  # RigidBody; bodies[0] on the input, bodies[1] on the output
+    joints: tuple
+    springs: tuple
+    input_shaft: tuple             # (x0, x1) of the input beam
+    output_shaft: tuple
+    section: beam.Section
+    shaft_material: object
+    applied_inertia_kgm2: float
+    bearing: str = "revolute"
+    fork_point: tuple = (0.0, 0.0, 0.0)
+    info: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True, eq=False)
+class MechanismModel:
+    layout: Layout
+    system: System
+    nodes: dict                    # body name -> (dofs6, xyz)
+    input_nodes: tuple             # dofs of the input beam nodes (far end last)
+    output_nodes: tuple
+
+    @cached_property
+    def body_names(self) -> tuple:
+        return tuple(self.nodes)
+
+    def point_dofs(self, body: str) -> np.ndarray:
+        return np.asarray(self.nodes[body][0])
+
+    def point_row(self, body: str, point, direction) -> np.ndarray:
+        """Row vector (n_full,) of the displacement of a material point of ``body`` along
+        ``direction``: ``d . (u - [r]x theta)``."""
+        dofs, xyz = self.nodes[body]
+        r = np.asarray(point, float) - np.asarray(xyz, float)
+        d = np.asarray(direction, float)
+        row = np.zeros(self.system.ndofs)
+        row[np.asarray(dofs)[:3]] = d
+        row[np.asarray(dofs)[3:]] = np.cross(r, d)      # d . (theta x r) = theta . (r x d)
+        return row
+
+
+def build(lay: Layout, gyroscopic_terms: bool = False, output_spin_ratio: float = 1.0,
+          element_m: float = BEAM_ELEMENT_M) -> MechanismModel:
+    """Assemble the constrained system of a :class:`Layout`. ``gyroscopic_terms``: add the
+    gyroscopic matrix per unit input spin (output side scaled by ``output_spin_ratio``)."""
+    b = SystemBuilder(None)
+    steel = lay.shaft_material
+    spin = {"input": 1.0, "output": float(output_spin_ratio)}
+    beams = {}
+    for key, (x0, x1), body in (("input", lay.input_shaft, "input_shaft"),
+                                ("output", lay.output_shaft, "output_shaft")):
+        n_el = max(1, int(round(abs(x1 - x0) / element_m)))
+        nodes = b.add_beam((x0, 0, 0), (x1, 0, 0), lay.section, steel, n_el, body=body)
+        beams[key] = nodes
+        if gyroscopic_terms:
+            pts = np.linspace(x0, x1, n_el + 1)
+            for na, nb, pa, pb in zip(nodes[:-1], nodes[1:], pts[:-1], pts[1:]):
+                b.add_gyroscopic(np.concatenate([na, nb]), spin[key] * gyroscopic.timoshenko_beam(
+                    (pa, 0, 0), (pb, 0, 0), lay.section, steel))
+    nodes: dict = {}
+    anchors = {0: (beams["input"][0], (lay.input_shaft[0], 0.0, 0.0)),
+               1: (beams["output"][0], (lay.output_shaft[0], 0.0, 0.0))}
+    for i, body in enumerate(lay.bodies):
+        if i in anchors:
+            dofs, xyz = anchors[i]
+        else:
+            xyz = tuple(body.centre_m)
+            dofs = b.add_node(xyz, name=body.name, body=body.name)
+        b.add_rigid_body(dofs, xyz, body.mass_kg, body.inertia_kgm2, body.centre_m)
+        if gyroscopic_terms:
+            r2 = body.centre_m[1] ** 2 + body.centre_m[2] ** 2
+            # own polar inertia at the node; the offset part m r^2 of an off-axis body
+            # (the struts, an axisymmetric set) acts on the shaft it turns with
+            b.add_gyroscopic(dofs, spin[body.spin] * gyroscopic.rigid_body(body.inertia_kgm2[0]))
+            if r2 > 0:
+                b.add_gyroscopic(anchors[0 if body.spin == "input" else 1][0],
+                                 spin[body.spin] * gyroscopic.rigid_body(body.mass_kg * r2))
+        nodes[body.name] = (np.asarray(dofs), xyz)
+    for jt in lay.joints:
+        di, xi = (None, None) if jt.body_i is None else nodes[jt.body_i]
+        dj, xj = nodes[jt.body_j]
+        b.constrain(lambda n, jt=jt, di=di, xi=xi, dj=dj, xj=xj: offset_joint(
+            jt.kind, di, xi, dj, xj, jt.point, n, f"{jt.kind} {jt.body_i}-{jt.body_j}"))
+    for s in lay.springs:
+        da, xa = (None, None) if s.body_a is None else nodes[s.body_a]
+        db, xb = nodes[s.body_b]
+        b.add_link_spring(da, xa, db, xb, s.point, s.K3)
+    far_in, far_out = beams["input"][-1], beams["output"][-1]
+    x_in, x_out = (lay.input_shaft[1], 0.0, 0.0), (lay.output_shaft[1], 0.0, 0.0)
+    kind = _BEARING_KIND[lay.bearing]
+    b.constrain(lambda n: offset_joint(kind, None, x_in, far_in, x_in, x_in, n,
+                                       f"bearing input_shaft ({lay.bearing})"))
+    b.constrain(lambda n: offset_joint("cylindrical", None, x_out, far_out, x_out, x_out, n,
+                                       "bearing output_shaft (cylindrical)"))
+    b.add_inertia(far_out, 0.0, (lay.applied_inertia_kgm2, 0.0, 0.0))
+    if gyroscopic_terms:
+        b.add_gyroscopic(far_out, spin["output"] * gyroscopic.rigid_body(lay.applied_inertia_kgm2))
+    return MechanismModel(lay, b.build(), nodes, tuple(beams["input"]), tuple(beams["output"]))
+
+
+# ---------------------------------------------------------------------------------------------
+# the synchronizer recipe
+# ---------------------------------------------------------------------------------------------
+def state_geometry(syn, state: str) -> dict:
+    """Sleeve offset and closed contacts of a backlash state (module doc)."""
+    if state not in STATES:
+        raise InputError("backlash", f"must be one of {', '.join(STATES)}, got {state!r}")
+    a = syn.a
+    g_sr, g_st = a("sleeve_ring_gap"), a("strut_ring_gap")
+    c = a(f"ring_backlash_{state}") if state != "flank" else 0.0
+    e = g_sr - c
+    struts_on_ring = e >= g_st - 1e-12
+    return {"sleeve_offset_m": e, "sleeve_ring_clearance_m": max(g_sr - e, 0.0),
+            "ball": "one flank" if state == "flank" else "both flanks",
+            "strut_ring": "closed" if struts_on_ring else "open", "ring_cone": "seated"}
+
+
+def _catalog_body(syn, key: str, name: str, centre, spin: str) -> RigidBody:
+    p = syn.part(key)
+    return RigidBody(name, p.mass_kg, tuple(p.inertia_kgm2), tuple(centre), spin)
+
+
+def synchronizer_layout(name: str, shafts: str = "Lmax-Dmin", backlash: str = "nom",
+                        bearing: str = "revolute", ring_on_sleeve: bool = False) -> Layout:
+    """The mechanism of a catalog synchronizer (module doc)."""
+    syn = catalog.load(name) if isinstance(name, str) else name
+    if bearing not in BEARINGS:
+        raise InputError("bearing", f"must be one of {', '.join(BEARINGS)}, got {bearing!r}")
+    if shafts not in syn.shafts:
+        raise InputError("shafts", f"must be one of {', '.join(sorted(syn.shafts))}, got "
+                         f"{shafts!r}")
+    st = state_geometry(syn, backlash)
+    L = layout(syn)
+    a = syn.a
+    steel = syn.materials["steel"]
+    e_star = stiffness.effective_modulus(steel.youngs_modulus_Pa, steel.poisson_ratio,
+                                         steel.youngs_modulus_Pa, steel.poisson_ratio)
+    cb = clutch_body_params(syn, L)
+    x_cb = 0.5 * (cb.x_dog_m + cb.x_back_m)
+    nc = syn.n_cones
+    bodies = [_catalog_body(syn, "hub", "hub", (0.0, 0.0, 0.0), "input"),
+              _catalog_body(syn, "clutch_body", "clutch_body", (x_cb, 0.0, 0.0), "output"),
+              _catalog_body(syn, "sleeve", "sleeve", (st["sleeve_offset_m"], 0.0, 0.0),
+                            "input")]
+    theta = a("detent_ramp_angle")
+    k_s, preload = a("detent_spring_stiffness"), a("detent_spring_preload")
+    mu = a("detent_friction_coefficient")
+    ball_mass = steel.density_kg_m3 * 4.0 / 3.0 * math.pi * L.ball_radius ** 3
+    strut = strut_geometry(syn, L)
+    joints = [Joint("cylindrical", "hub", "sleeve", (0.0, 0.0, 0.0))]
+    springs = []
+    x_strut_end = a("hub_width") / 2 - a("detent_strut_end_clearance")
+    for k, phi in enumerate(L.angles, start=1):
+        er = np.array([0.0, math.cos(phi), math.sin(phi)])
+        c_strut = tuple(L.strut_r * er)
+        p = syn.part("detent")
+        bodies.append(RigidBody(f"detent{k}", p.mass_kg + ball_mass, tuple(p.inertia_kgm2),
+                                c_strut, "input"))
+        joints.append(Joint("cylindrical", "hub", f"detent{k}", c_strut))
+        ball = tuple(L.ball_r * er + st["sleeve_offset_m"] * AXIS)
+        if st["ball"] == "both flanks":
+            n_force = preload / (2 * math.cos(theta))
+            kn = stiffness.hertz_ball_flat(n_force, L.ball_radius, e_star)
+            K3 = stiffness.two_flank_matrix(k_s, kn, theta, AXIS, er)
+            what = (f"ball seated on both flanks: Hertz k_n = {kn:.4g} N/m at N = P/(2 cos theta)"
+                    f" = {n_force:.4g} N; axial 2 k_n sin^2(theta)")
+        else:
+            lift = (st["sleeve_offset_m"] - a("strut_ring_gap")) * math.tan(theta)
+            n_force = (preload + k_s * max(lift, 0.0)) / math.cos(theta)
+            kn = stiffness.hertz_ball_flat(n_force, L.ball_radius, e_star)
+            K3 = stiffness.one_flank_matrix(k_s, kn, theta, AXIS, er, side=-1.0)
+            what = (f"ball on one flank: k_eff = k k_n/(k + k_n cos^2 theta), k = {k_s:.4g} N/m, "
+                    f"k_n = {kn:.4g} N/m; axial ~ k tan^2(theta) = "
+                    f"{k_s * math.tan(theta) ** 2:.4g} N/m")
+        springs.append(Spring(f"ball{k}", f"detent{k}", "sleeve", ball, K3, what))
+        if st["strut_ring"] == "closed":
+            k_flat = stiffness.flat_punch(strut["width"] * strut["height"], e_star)
+            pt = tuple(c_strut + x_strut_end * AXIS)
+            springs.append(Spring(f"strut{k}-ring1", "ring1", f"detent{k}", pt,
+                                  k_flat * np.outer(AXIS, AXIS),
+                                  f"strut end on ring 1: flat punch 2 a E* = {k_flat:.4g} N/m"))
+    for k in range(1, nc + 1):
+        bodies.append(_catalog_body(syn, f"ring{k}", f"ring{k}", (L.x_cc, 0.0, 0.0), "output"))
+        partner = f"ring{k + 1}" if k < nc else "clutch_body"
+        # seated on its cone: axially held, free to slip in rotation
+        joints.append(Joint("revolute", partner, f"ring{k}", (L.x_cc, 0.0, 0.0)))
+    if ring_on_sleeve:
+        raise InputError("ring_on_sleeve", "the ring is centred by its cone (module doc); the "
+                         "thesis's sleeve-ring joint over-constrains it")
+    # order: a ring's partner must exist before the joint is built; joints are lazy anyway
+    cfg = syn.shafts[shafts]
+    sec = beam.hollow_circle(cfg.outer_diameter_m, cfg.inner_diameter_m, steel.poisson_ratio)
+    x_in1 = shaft_params(syn, "input_shaft", shafts).x1_m
+    x_out1 = shaft_params(syn, "output_shaft", shafts).x1_m
+    r_fork = a("sleeve_outer_radius") - 0.5 * a("fork_groove_depth")
+    info = {**st, "ball_radius_m": L.ball_radius, "detent_axial_one_flank_N_m":
+            stiffness.detent_axial_stiffness(k_s, theta, 0.0, syn.n_strut_detents),
+            "detent_axial_one_flank_friction_N_m":
+            stiffness.detent_axial_stiffness(k_s, theta, mu, syn.n_strut_detents),
+            "fork_radius_m": r_fork}
+    return Layout(syn.name, tuple(bodies), tuple(joints), tuple(springs), (0.0, x_in1),
+                  (x_cb, x_out1), sec, steel, syn.test.applied_inertia_kgm2, bearing,
+                  (st["sleeve_offset_m"], r_fork, 0.0), info)
+
+
+def synchronizer_model(name: str, shafts: str = "Lmax-Dmin", backlash: str = "nom",
+                       bearing: str = "revolute", gyroscopic_terms: bool = False
+                       ) -> MechanismModel:
+    syn = catalog.load(name)
+    lay = synchronizer_layout(syn, shafts, backlash, bearing)
+    ratio = syn.test.output_speed_rpm / syn.test.input_speed_rpm
+    return build(lay, gyroscopic_terms, ratio)
