@@ -5,8 +5,8 @@ PY     := $(VENV)/bin/python
 SF     := $(VENV)/bin/synchrofem
 STAMP  := $(VENV)/.installed-stamp
 
-# Studies that `make study` runs (each is studies/<name>.toml; results in results/<name>/).
-STUDIES := analytic shift doe_analytic modal
+# Studies that `make study` runs (each is studies/<name>.toml; results in results/<its name>/).
+STUDIES := analytic shift doe_analytic modal transient
 
 .PHONY: setup test study study-analytic study-shift study-modal study-doe-analytic \
         bench figures meshes assumptions clean
@@ -20,6 +20,7 @@ $(STAMP): pyproject.toml
 	@touch $@
 
 test: setup
+	$(PY) -m ruff check .
 	$(PY) -m pytest -q
 
 study: setup
@@ -34,6 +35,7 @@ study-shift: setup
 
 study-modal: setup
 	$(SF) study studies/modal.toml
+	$(SF) study studies/transient.toml
 
 study-doe-analytic: setup
 	$(SF) study studies/doe_analytic.toml

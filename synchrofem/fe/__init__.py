@@ -1,19 +1,29 @@
-"""Finite-element modal core on scikit-fem.
+"""Generic finite elements on scikit-fem: nothing here knows about synchronizers (the domain
+recipes live in :mod:`synchrofem.assembly` and above), and nothing here imports the mesh,
+catalog or geometry packages.
 
 One concept per module:
 
-* :mod:`~synchrofem.fe.materials` — materials (Table 3.5) and Lamé parameters;
+* :mod:`~synchrofem.fe.groups` — named regions of a mesh (gmsh physical groups), node orders,
+  scikit-fem's P2 shape functions in meshio order;
+* :mod:`~synchrofem.fe.inp` — Abaqus/CalculiX ``.inp`` writer and reader (meshes, materials,
+  sets); :mod:`~synchrofem.fe.deck` — the ``*FREQUENCY`` + ``*MODAL DYNAMIC`` steps of a deck;
+  :mod:`~synchrofem.fe.ccx` — running CalculiX for cross-checks;
+* :mod:`~synchrofem.fe.materials` — the material protocol and Lamé parameters;
+* :mod:`~synchrofem.fe.massprops` — mass properties of tetra10 meshes;
 * :mod:`~synchrofem.fe.shapes` — small gmsh meshes for verification (box, tube, ring);
-* :mod:`~synchrofem.fe.solid` — vector P1/P2 tetrahedral stiffness and consistent mass (cached);
-* :mod:`~synchrofem.fe.beam` — 3D Timoshenko beam (hollow shafts of Table 3.6) and lumped
-  rigid inertias;
-* :mod:`~synchrofem.fe.constraints` — rigid (RBE2) and distributing (RBE3) couplings, joints
-  on reference nodes, ties across non-conformal interfaces, all by elimination ``u = T q``;
-* :mod:`~synchrofem.fe.eigen` — shift-invert Lanczos on a sparse factorization (PARDISO if
-  ``pypardiso`` is installed, SuperLU otherwise), rigid-mode count, backward errors;
-* :mod:`~synchrofem.fe.singular` — detection and naming of free mechanisms;
-* :mod:`~synchrofem.fe.modal` — the :class:`ModalResult` object (mass-normalized modes,
-  participation, effective masses, save/load for modal superposition).
+* :mod:`~synchrofem.fe.solid` — vector P1/P2 tetrahedral stiffness and consistent mass;
+* :mod:`~synchrofem.fe.beam` — 3D Timoshenko beam and lumped rigid inertias;
+* :mod:`~synchrofem.fe.surface` — closest points and normals on P2 surfaces;
+* :mod:`~synchrofem.fe.constraints` — rigid (RBE2) and distributing (RBE3) couplings, joints,
+  node-to-surface ties, all by elimination ``u = T q``; :mod:`~synchrofem.fe.ties` — tied,
+  position-adjusted interfaces between named surfaces;
+* :mod:`~synchrofem.fe.system` — the global system (solid + 6-DOF nodes + springs, dashpots,
+  constraints), reduced once;
+* :mod:`~synchrofem.fe.eigen` — shift-invert Lanczos (PARDISO or SuperLU), backward errors;
+  :mod:`~synchrofem.fe.singular` — detection and naming of free mechanisms;
+* :mod:`~synchrofem.fe.modal` — the :class:`ModalResult` object;
+* :mod:`~synchrofem.fe.damping`, :mod:`~synchrofem.fe.loads`, :mod:`~synchrofem.fe.transient`,
+  :mod:`~synchrofem.fe.newmark`, :mod:`~synchrofem.fe.spectrum` — transient dynamics: damping
+  models, amplitudes and loads, exact modal superposition, the direct implicit check, FFT.
 """
-
-
