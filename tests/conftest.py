@@ -42,4 +42,5 @@ def _no_writes_into_the_repository(tmp_path_factory):
     else:
         os.environ["SYNCHROFEM_MESH_DIR"] = old_env
     new = sorted(str(p.relative_to(ROOT)) for p in _files() - before)
-    assert not new, f"tests wrote into the repository: {new[:10]}"
+    assert not new, (f"tests wrote into the repository (or another process wrote there during "
+                     f"the test session): {new[:10]}")
