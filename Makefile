@@ -6,10 +6,10 @@ SF     := $(VENV)/bin/synchrofem
 STAMP  := $(VENV)/.installed-stamp
 
 # Studies that `make study` runs (each is studies/<name>.toml; results in results/<its name>/).
-STUDIES := analytic shift doe_analytic modal transient
+STUDIES := analytic shift doe_analytic modal transient beyond
 
 .PHONY: setup test study study-analytic study-shift study-modal study-doe-analytic \
-        bench figures meshes assumptions clean
+        study-beyond study-timed bench figures report meshes assumptions clean
 
 setup: $(STAMP)
 
@@ -25,7 +25,13 @@ test: setup
 
 study: setup
 	@for s in $(STUDIES); do echo "== study $$s"; $(SF) study studies/$$s.toml || exit $$?; done
-	$(SF) figures
+	$(MAKE) --no-print-directory figures
+
+# `make study` timed; writes results/pipeline_time.json (shown in the report)
+study-timed:
+	@start=$$(date +%s.%N); $(MAKE) study; rc=$$?; end=$$(date +%s.%N); \
+	$(SF) pipeline-time --start $$start --end $$end --exit-code $$rc --command "make study"; \
+	exit $$rc
 
 study-analytic: setup
 	$(SF) study studies/analytic.toml
@@ -44,7 +50,14 @@ bench: setup
 	$(PY) -m synchrofem.bench
 
 figures: setup
-	$(SF) figures
+	@if [ -d results ]; then $(SF) figures; fi
+	$(SF) figure-map --doc docs/figures.md
+
+report: setup
+	$(SF) report
+
+study-beyond: setup
+	$(SF) study studies/beyond.toml
 
 meshes: setup
 	$(SF) mesh-defaults
