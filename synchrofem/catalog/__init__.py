@@ -272,6 +272,10 @@ _ASSUMPTION_BOUNDS = {  # SI
     "transient_output_step": (1e-7, 2.5e-3),
     "modal_damping_ratio": (0.0, 0.99),
     "transient_modes": (1, 1000),
+    "sleeve_ring_clearance_min": (0.0, 0.01),
+    "sleeve_ring_clearance_nom": (0.0, 0.01),
+    "sleeve_ring_clearance_max": (0.0, 0.01),
+    "solid_shaft_mesh_size": (1e-3, 0.05),
 }
 
 

@@ -3,7 +3,7 @@
     synchrofem transient --mesh DECK.inp [--json] [--out DIR] [--backend B]
     synchrofem transient --synchronizer SC-74 --shafts Lmax-Dmax --backlash nom
                          [--bearing revolute|pinned] [--damping-ratio 0.02 | --rayleigh A,B]
-                         [--json] [--out DIR]
+                         [--shaft-model beam|solid] [--write-inp FILE] [--json] [--out DIR]
 
 runs the deck's ``*FREQUENCY, STORAGE=YES`` and ``*MODAL DYNAMIC`` steps the way CalculiX 2.20
 does (:mod:`synchrofem.fe.deck`). ``--json`` prints one object with ``frequencies_hz``,
@@ -19,6 +19,11 @@ of the Table 4.1 study on the linearized mechanism model: ``--json`` prints
 at the fork pad in [df, 100 Hz]), ``monitor`` (point and direction), ``record_s``, ``df_hz``,
 the elastic part without the rigid drift, the model's flexible frequencies and its springs;
 ``--out DIR`` writes case.json, history.csv/.png, spectrum.csv/.png and modes.npz.
+``--shaft-model solid`` runs the variant with solid (P2 tetrahedron) shafts. ``--write-inp
+FILE`` writes that variant's case as a CalculiX 2.20 deck instead of running it
+(:func:`synchrofem.vibration.cases.write_case_deck`: ``*FREQUENCY, STORAGE=YES``,
+``*MODAL DYNAMIC`` with the fork pulse and the damping, ``*NODE PRINT`` of the monitor, DOF 1
+of node set ``SLEEVE_FORK``); ``ccx -i`` or ``synchrofem transient --mesh FILE`` run it.
 """
 
 from __future__ import annotations
@@ -29,8 +34,8 @@ from synchrofem import catalog
 from synchrofem.errors import InputError
 from synchrofem.fe.deck import read_modal_dynamic_deck, run_modal_dynamic_deck
 from synchrofem.store import atomic_write_csv, atomic_write_json, to_json
-from synchrofem.vibration.cases import CaseSpec, run_case
-from synchrofem.vibration.model import BEARINGS, STATES
+from synchrofem.vibration.cases import CaseSpec, run_case, write_case_deck
+from synchrofem.vibration.model import BEARINGS, SHAFT_MODELS, STATES
 
 
 def _deck_case(args) -> tuple[dict, object]:
@@ -85,9 +90,13 @@ def _synchronizer_case(args) -> int:
         raise InputError("damping-ratio", "give --damping-ratio or --rayleigh, not both")
     if args.damping_ratio is not None and not 0.0 <= args.damping_ratio < 1.0:
         raise InputError("damping-ratio", f"must be in [0, 1), got {args.damping_ratio:g}")
+    shaft_model = args.shaft_model or ("solid" if args.write_inp else "beam")
     spec = CaseSpec(args.synchronizer, args.shafts or "Lmax-Dmax", args.backlash or "nom",
                     args.bearing or "revolute", args.damping_ratio,
-                    None if args.rayleigh is None else _rayleigh(args.rayleigh))
+                    None if args.rayleigh is None else _rayleigh(args.rayleigh),
+                    shaft_model=shaft_model)
+    if args.write_inp:
+        return _write_deck(spec, args)
     res = run_case(spec)
     s = res.summary()
     if args.out:
@@ -113,9 +122,30 @@ def _synchronizer_case(args) -> int:
     return 0
 
 
+def _write_deck(spec: CaseSpec, args) -> int:
+    path = Path(args.write_inp)
+    if path.suffix.lower() != ".inp":
+        raise InputError("write-inp", f"needs a file name ending in .inp, got {str(path)!r}")
+    deck = write_case_deck(spec, path)
+    spec = spec.resolved()
+    info = {"deck": str(deck.path), "shaft_model": spec.shaft_model,
+            "solid_size_m": spec.solid_size_m, "monitor_node_set": "SLEEVE_FORK",
+            "monitor_node": int(deck.probe_nodes["sleeve_fork"][0]), "monitor_dof": 1,
+            "n_modes": spec.n_modes, "dt_s": spec.dt_s, "record_s": spec.record_s,
+            "spec": spec}
+    if args.json:
+        print(to_json(info))
+    else:
+        print(f"wrote {deck.path}: {spec.synchronizer} {spec.shafts} {spec.backlash} "
+              f"({spec.bearing} bearing), solid shafts h = {spec.solid_size_m * 1e3:g} mm; "
+              f"monitor = DOF 1 of node set SLEEVE_FORK (node {info['monitor_node']}); run "
+              f"with: ccx -i {deck.path.stem}  or  synchrofem transient --mesh {deck.path}")
+    return 0
+
+
 def _run(args) -> int:
     case = [a for a in ("synchronizer", "shafts", "backlash", "bearing", "damping_ratio",
-                        "rayleigh") if getattr(args, a) is not None]
+                        "rayleigh", "shaft_model", "write_inp") if getattr(args, a) is not None]
     if args.mesh and case:
         raise InputError("mesh", f"--mesh runs a deck; it takes no --{case[0].replace('_', '-')}")
     if args.mesh:
@@ -137,6 +167,10 @@ def register(sub) -> None:
     p.add_argument("--bearing", help=f"far input bearing: {' or '.join(BEARINGS)}")
     p.add_argument("--damping-ratio", type=float, help="direct modal damping (default 0.02)")
     p.add_argument("--rayleigh", help="ALPHA,BETA of C = alpha M + beta K")
+    p.add_argument("--shaft-model", help=f"{' or '.join(SHAFT_MODELS)} (default beam; solid: "
+                   "P2 tetrahedra, the variant written for CalculiX)")
+    p.add_argument("--write-inp", help="write the case (solid shafts) as a CalculiX deck .inp "
+                   "instead of running it")
     p.add_argument("--out", help="folder for the case's JSON, CSV, PNG and modes.npz")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_run)

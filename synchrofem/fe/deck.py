@@ -9,8 +9,13 @@ and ``*MODAL DYNAMIC`` (``dt, total``) with ``*MODAL DAMPING`` (direct ``first, 
 lines or ``RAYLEIGH`` with ``, , alpha, beta``), ``*CLOAD`` (``AMPLITUDE=``; the value acts
 at EVERY node of a set; a later line for the same node and DOF replaces an earlier one;
 ``OP=NEW`` drops the earlier loads), ``*NODE PRINT, NSET=..[, FREQUENCY=n]`` with ``U``.
-``*NODE FILE`` / ``*EL FILE`` (frd output) are accepted and ignored. Anything else raises a
-one-line :class:`~synchrofem.errors.InputError`.
+``*NODE FILE`` / ``*EL FILE`` (frd output) are accepted and ignored. Point elements and
+constraints, as :func:`synchrofem.fe.deck_system.write_system_deck` writes them: ``*ELEMENT,
+TYPE=MASS`` with ``*MASS, ELSET=`` (a point mass on DOFs 1-3), ``TYPE=SPRINGA`` with
+``*SPRING, ELSET=`` (a blank line, then the rate: linear springs only) and ``*EQUATION``
+(translational DOFs 1-3; :func:`deck_system` gives ccx's semantics). Anything else (other
+element types such as B31/B32 or U1, ``*RIGID BODY``, rotational DOFs 4-6, nonlinear springs)
+raises a one-line :class:`~synchrofem.errors.InputError`.
 
 :func:`run_modal_dynamic_deck` does what CalculiX 2.20 does (``dyna.c``, ``modaldynamics.f``,
 ``modaldampings.f``; docs/transient.md gives the evidence):
@@ -37,12 +42,17 @@ one-line :class:`~synchrofem.errors.InputError`.
 :func:`write_modal_dynamic_deck` writes such a deck from a mesh, materials, node sets, fixed
 sets, loads, amplitudes, damping and output sets (through :func:`synchrofem.fe.inp.write_inp`),
 so any case built with the Python API can be run by ccx as well. :func:`read_ccx_node_print`
-parses ccx's ``.dat`` displacement tables.
+parses ccx's ``.dat`` displacement tables. :func:`write_complex_frequency_deck` writes the
+rotating-frame eigenvalue problem of a spinning solid (``*STATIC`` with ``CENTRIF``,
+``*FREQUENCY`` and ``*COMPLEX FREQUENCY, CORIOLIS`` in ``PERTURBATION`` steps) and
+:func:`read_ccx_complex_frequencies` reads its frequencies and turning directions
+(tests/test_fe_gyroscopic.py).
 """
 
 from __future__ import annotations
 
 import re
+import tempfile
 import time
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -50,11 +60,12 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, read_input_text
 from synchrofem.fe import constraints as con
 from synchrofem.fe.damping import DirectDamping, RayleighDamping
-from synchrofem.fe.inp import InpModel, _blocks, _ints, read_inp, write_inp
+from synchrofem.fe.inp import InpModel, _blocks, _ints, _keyword, read_inp, write_inp
 from synchrofem.fe.loads import Amplitude, Load, nodal_force
 from synchrofem.fe.modal import ModalResult, solve_modal
 from synchrofem.fe.solid import solid_model
@@ -63,7 +74,9 @@ from synchrofem.fe.transient import TransientResult, modal_transient, probe_node
 from synchrofem.store import atomic_write_text
 
 MODEL_KEYWORDS = {"HEADING", "NODE", "ELEMENT", "NSET", "ELSET", "MATERIAL", "ELASTIC",
-                  "DENSITY", "SOLID SECTION", "SURFACE", "BOUNDARY", "AMPLITUDE"}
+                  "DENSITY", "SOLID SECTION", "SURFACE", "BOUNDARY", "AMPLITUDE", "MASS",
+                  "SPRING", "EQUATION"}
+POINT_ELEMENTS = ("MASS", "SPRINGA")      # read here; read_inp reads the solid elements
 STEP_KEYWORDS = {"FREQUENCY": {"BOUNDARY", "NODE FILE", "EL FILE", "NODE PRINT"},
                  "MODAL DYNAMIC": {"MODAL DAMPING", "CLOAD", "NODE PRINT", "NODE FILE",
                                    "EL FILE"}}
@@ -96,6 +109,10 @@ class ModalDynamicDeck:
     dt: float
     total: float
     node_print: tuple                             # ((set name, frequency), ...)
+    masses: tuple = ()                            # ((point, mass kg), ...)
+    springs: tuple = ()                           # ((point a, point b, k N/m), ...) SPRINGA
+    equations: tuple = ()                         # (((point, dof, coefficient), ...), ...)
+    coordinates: np.ndarray | None = None         # (n_nodes, 3) of every node
 
     @cached_property
     def increment_times(self) -> np.ndarray:
@@ -125,15 +142,90 @@ def _numbers(data) -> list[float]:
     return out
 
 
+def _read_solid(path: Path, text: str) -> InpModel:
+    """:func:`~synchrofem.fe.inp.read_inp` of the deck with its MASS / SPRINGA element blocks
+    blanked out (that reader knows solid elements only; line numbers are kept)."""
+    out, skip = [], False
+    for line in text.splitlines():
+        s = line.strip()
+        if s.startswith("*") and not s.startswith("**"):
+            kw, opts = _keyword(s)
+            skip = kw == "ELEMENT" and opts.get("TYPE", "").upper() in POINT_ELEMENTS
+            if skip:
+                out.append("** point element block")
+                continue
+        out.append("** point element" if skip else line)
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = Path(tmp) / path.name
+        copy.write_text("\n".join(out) + "\n")
+        try:
+            return read_inp(copy)
+        except InputError as exc:
+            raise InputError(exc.parameter, exc.message.replace(str(copy), str(path))) from None
+
+
+def _equations(path: Path, data, index) -> list:
+    """Terms ``((point, dof, coefficient), ...)`` of every equation of a *EQUATION block:
+    a line with the number of terms, then the terms (node, dof, coefficient) on as many lines
+    as needed."""
+    out, i = [], 0
+    while i < len(data):
+        try:
+            n = int(float(_fields(data[i])[0]))
+            nums: list[str] = []
+            i += 1
+            while len(nums) < 3 * n and i < len(data):
+                nums += [v for v in _fields(data[i]) if v]
+                i += 1
+            if n < 2 or len(nums) != 3 * n:
+                raise ValueError
+            terms = []
+            for k in range(n):
+                node, dof, coef = int(float(nums[3 * k])), int(float(nums[3 * k + 1])), \
+                    float(nums[3 * k + 2])
+                if node not in index or not 1 <= dof <= 3:
+                    raise _err(path, f"*EQUATION term (node {node}, DOF {dof}): the node must "
+                               "exist and only translational DOFs 1-3 are supported", "equation")
+                terms.append((index[node], dof, coef))
+            if terms[0][2] == 0.0:
+                raise _err(path, "*EQUATION: the first (dependent) coefficient is 0",
+                           "equation")
+        except InputError:
+            raise
+        except (ValueError, IndexError):
+            raise _err(path, "*EQUATION needs the number of terms (>= 2) and that many "
+                       "'node, dof, coefficient' terms", "equation") from None
+        out.append(tuple(terms))
+    return out
+
+
 def read_modal_dynamic_deck(path) -> ModalDynamicDeck:
     """Parse a deck (module doc); one-line InputError for anything not supported."""
     path = Path(path)
-    model = read_inp(path)                       # mesh, materials (raises for a bad mesh)
-    blocks = list(_blocks(path.read_text()))
-    ids = sorted(int(float(_fields(line)[0])) for kw, _, data in blocks if kw == "NODE"
-                 for line in data if line)
+    text = read_input_text("mesh", path, "Abaqus/CalculiX deck")
+    blocks = list(_blocks(text))
+    solid = any(kw == "ELEMENT" and opts.get("TYPE", "").upper() not in POINT_ELEMENTS
+                for kw, opts, _ in blocks)
+    model = _read_solid(path, text) if solid else None   # raises for a bad mesh
+    coords: dict[int, tuple] = {}
+    try:
+        for kw, _, data in blocks:
+            if kw == "NODE":
+                for line in data:
+                    if line:
+                        f = [float(x) for x in _fields(line) if x]
+                        coords[int(f[0])] = tuple((f[1:4] + [0.0] * 3)[:3])
+    except (ValueError, IndexError):
+        raise _err(path, "cannot read a *NODE line", "mesh") from None
+    ids = sorted(coords)
+    if not ids:
+        raise _err(path, "no *NODE", "mesh")
     node_ids = np.array(ids, dtype=np.int64)
     index = {nid: i for i, nid in enumerate(ids)}
+    point_elements: dict[str, list] = {}         # ELSET -> [(type, node indices)]
+    mass_of: dict[str, float] = {}
+    spring_of: dict[str, float] = {}
+    equations: list = []
     nsets: dict[str, list[int]] = {}
     amplitudes: dict[str, Amplitude] = {}
     fixed, loads, prints = [], {}, []
@@ -222,6 +314,39 @@ def read_modal_dynamic_deck(path) -> ModalDynamicDeck:
         if kw == "NSET":
             name = opts.get("NSET", "").upper()
             nsets.setdefault(name, []).extend(_ints(data, "GENERATE" in opts))
+        elif kw == "ELEMENT" and opts.get("TYPE", "").upper() in POINT_ELEMENTS:
+            etype = opts["TYPE"].upper()
+            per = 1 if etype == "MASS" else 2
+            try:
+                flat = [int(float(v)) for line in data for v in _fields(line) if v]
+            except ValueError:
+                raise _err(path, f"*ELEMENT, TYPE={etype}: cannot read the node numbers",
+                           "element") from None
+            if len(flat) % (per + 1):
+                raise _err(path, f"*ELEMENT, TYPE={etype} needs rows 'element, {per} "
+                           "node(s)'", "element")
+            elset = opts.get("ELSET", "EALL").upper()
+            for i in range(0, len(flat), per + 1):
+                nodes_ = flat[i + 1:i + 1 + per]
+                for nd in nodes_:
+                    if nd not in index:
+                        raise _err(path, f"*ELEMENT, TYPE={etype}: node {nd} does not exist",
+                                   "element")
+                point_elements.setdefault(elset, []).append(
+                    (etype, [index[nd] for nd in nodes_]))
+        elif kw in ("MASS", "SPRING"):
+            elset = opts.get("ELSET", "").upper()
+            if not elset:
+                raise _err(path, f"*{kw} needs ELSET=", kw.lower())
+            if kw == "SPRING" and (len(data) != 1 or set(opts) - {"ELSET"}):
+                raise _err(path, "*SPRING: only linear SPRINGA springs (a blank line, then "
+                           "the stiffness) are supported", "spring")
+            vals = _numbers(data[:1])
+            if not vals:
+                raise _err(path, f"*{kw}, ELSET={elset} needs a value", kw.lower())
+            (mass_of if kw == "MASS" else spring_of)[elset] = vals[0]
+        elif kw == "EQUATION":
+            equations += _equations(path, data, index)
         elif kw == "AMPLITUDE":
             name = opts.get("NAME", "").upper()
             if not name:
@@ -315,10 +440,23 @@ def read_modal_dynamic_deck(path) -> ModalDynamicDeck:
                        "amplitude")
     deck_loads = tuple(DeckLoad(np.array([p]), dof, val, amp)
                        for (p, dof), (val, amp) in loads.items())
+    masses, springs = [], []
+    for elset, elems in point_elements.items():
+        for etype, nodes_ in elems:
+            table = mass_of if etype == "MASS" else spring_of
+            if elset not in table:
+                raise _err(path, f"{etype} elements of ELSET={elset} have no "
+                           f"*{'MASS' if etype == 'MASS' else 'SPRING'} card", etype.lower())
+            if etype == "MASS":
+                masses.append((nodes_[0], table[elset]))
+            else:
+                springs.append((nodes_[0], nodes_[1], table[elset]))
     sets = {k: np.array([index[n] for n in v if n in index], dtype=np.int64)
             for k, v in nsets.items()}
     deck = ModalDynamicDeck(path, model, node_ids, sets, tuple(fixed), amplitudes, n_modes,
-                            deck_loads, damping, float(dt), float(total), tuple(prints))
+                            deck_loads, damping, float(dt), float(total), tuple(prints),
+                            tuple(masses), tuple(springs), tuple(equations),
+                            np.array([coords[i] for i in ids], float))
     if len(deck.increment_times) > max_inc:
         raise _err(path, f"*MODAL DYNAMIC needs {len(deck.increment_times)} increments, more "
                    f"than the step allows ({max_inc}; CalculiX stops with 'max. # of "
@@ -347,22 +485,92 @@ class DeckResult:
                 "increments": len(self.deck.increment_times), "timings_s": dict(self.timings_s)}
 
 
-def run_modal_dynamic_deck(deck: ModalDynamicDeck, *, backend: str = "auto") -> DeckResult:
-    """Modes of the clamped model, then CalculiX's *MODAL DYNAMIC (module doc)."""
-    t0 = time.perf_counter()
-    mesh = deck.model.mesh
-    solid = solid_model(mesh, deck.model.materials)
+def deck_system(deck: ModalDynamicDeck) -> tuple:
+    """(:class:`~synchrofem.fe.system.System`, DOF of every node (n_nodes, 3)) of a deck, as
+    CalculiX 2.20 builds it (``mastruct.c``; docs/transient.md):
+
+    * the solid elements through :func:`~synchrofem.fe.solid.solid_model`;
+    * every other node that is used gets three translational DOFs (a 6-DOF node of the
+      builder with its rotations held);
+    * ``MASS`` ``m``: ``m I_3`` on the node's translations; ``SPRINGA`` ``k`` between nodes a
+      and b at distinct positions: ``k [[n n^T, -n n^T], [-n n^T, n n^T]]``,
+      ``n = (x_b - x_a)/|x_b - x_a|`` (linear: no initial length change);
+    * ``*EQUATION`` ``sum_k c_k u_k = 0``: the first term is dependent,
+      ``u_0 = -sum_{k>0} c_k u_k / c_0`` (chains resolved by
+      :func:`~synchrofem.fe.constraints.elimination`, as ccx's ``cascade``); ``*BOUNDARY``:
+      held DOFs;
+    * active DOFs: those of solid and spring elements, then, equation by equation in the
+      order of the deck, every DOF of an equation that has at least one active DOF; every
+      other DOF of a point node (not the dependent DOF of an equation) is held.
+
+    Not reproduced: ccx drops ``MASS`` entries outside the pattern of elements and equations
+    (it prints "add_sm_ei: coefficient should be 0"); decks of
+    :func:`synchrofem.fe.deck_system.write_system_deck` have none."""
+    n_nodes = len(deck.node_ids)
+    xyz = deck.coordinates
+    solid = (solid_model(deck.model.mesh, deck.model.materials) if deck.model is not None
+             else None)
     builder = SystemBuilder(solid)
-    fix = set()
+    dof_of_node = np.full((n_nodes, 3), -1, dtype=np.int64)
+    if solid is not None:
+        dof_of_node[:len(solid.dof_of_node)] = solid.dof_of_node
+    used = set()
+    used.update(p for p, _ in deck.masses)
+    used.update(p for a, b, _ in deck.springs for p in (a, b))
+    used.update(p for eq in deck.equations for p, _, _ in eq)
+    used.update(int(p) for pts, _, _ in deck.fixed for p in pts)
+    used.update(int(p) for ld in deck.loads for p in np.atleast_1d(ld.nodes))
+    used.update(int(p) for name, _ in deck.node_print for p in deck.node_sets[name])
+    held = []
+    for p in sorted(used):
+        if dof_of_node[p, 0] < 0:
+            d6 = builder.add_node(xyz[p], name=f"node {deck.node_ids[p]}")
+            dof_of_node[p] = d6[:3]
+            held += list(d6[3:])
+    active = np.zeros(builder.n, bool)
+    if solid is not None:
+        active[:solid.ndofs] = True
+    for a, b, k in deck.springs:
+        d = xyz[b] - xyz[a]
+        length = float(np.linalg.norm(d))
+        if not length > 0:
+            raise _err(deck.path, f"SPRINGA between nodes {deck.node_ids[a]} and "
+                       f"{deck.node_ids[b]}: the nodes coincide (no direction of action)",
+                       "spring")
+        nn = np.outer(d, d) / length ** 2
+        dofs = np.concatenate([dof_of_node[a], dof_of_node[b]])
+        builder.blocks.append((dofs, k * np.block([[nn, -nn], [-nn, nn]]), np.zeros((6, 6))))
+        active[dofs] = True
+    for p, m in deck.masses:
+        builder.blocks.append((dof_of_node[p], np.zeros((3, 3)), m * np.eye(3)))
+    n = builder.n
+    relations = []
+    for eq in deck.equations:
+        dofs = np.array([dof_of_node[p, c - 1] for p, c, _ in eq])
+        if active[dofs].any():            # else ccx leaves them as they are (inactive)
+            active[dofs] = True
+        active[dofs[0]] = True            # the dependent DOF is an MPC DOF in any case
+        coef = np.array([c for _, _, c in eq])
+        relations.append(con.Relation(dofs[:1], sp.csr_matrix(
+            (-coef[1:] / coef[0], (np.zeros(len(eq) - 1, dtype=np.int64), dofs[1:])),
+            shape=(1, n)), f"*EQUATION on node {deck.node_ids[eq[0][0]]}"))
+    fix = set(held) | set(np.flatnonzero(~active[:n]).tolist())
     for pts, first, last in deck.fixed:
         comps = [c - 1 for c in range(first, min(last, 3) + 1)]
         for p in pts:
-            d = solid.dof_of_node[p]
-            fix.update(int(d[c]) for c in comps if d[c] >= 0)
+            fix.update(int(dof_of_node[p, c]) for c in comps if dof_of_node[p, c] >= 0)
     fixed = np.array(sorted(fix), dtype=np.int64)
+    for r in relations:
+        builder.constrain(lambda n, r=r: r)
     if len(fixed):
-        builder.constrain(lambda n: con.fix(fixed, n, "*BOUNDARY"))
-    system = builder.build()
+        builder.constrain(lambda n: con.fix(fixed, n, "*BOUNDARY / inactive DOFs"))
+    return builder.build(), dof_of_node
+
+
+def run_modal_dynamic_deck(deck: ModalDynamicDeck, *, backend: str = "auto") -> DeckResult:
+    """Modes of the clamped model, then CalculiX's *MODAL DYNAMIC (module doc)."""
+    t0 = time.perf_counter()
+    system, dof_of_node = deck_system(deck)
     t1 = time.perf_counter()
     modal = solve_modal(system, deck.n_modes, backend=backend)
     t2 = time.perf_counter()
@@ -373,7 +581,7 @@ def run_modal_dynamic_deck(deck: ModalDynamicDeck, *, backend: str = "auto") -> 
         groups.setdefault(ld.amplitude, []).append(ld)
     loads = []
     for amp, lds in groups.items():
-        F = sum(nodal_force(system.ndofs, solid.dof_of_node[ld.nodes, ld.dof - 1], ld.value_N)
+        F = sum(nodal_force(system.ndofs, dof_of_node[ld.nodes, ld.dof - 1], ld.value_N)
                 for ld in lds)
         a = deck.amplitudes[amp] if amp is not None else Amplitude.constant()
         # CalculiX evaluates the amplitude at the increment ends only (module doc)
@@ -381,7 +589,7 @@ def run_modal_dynamic_deck(deck: ModalDynamicDeck, *, backend: str = "auto") -> 
     probes = []
     for name, _ in deck.node_print:
         pts = np.sort(deck.node_sets[name])
-        probes.append(probe_nodes(name, system.ndofs, solid.dof_of_node, pts,
+        probes.append(probe_nodes(name, system.ndofs, dof_of_node, pts,
                                   [str(i) for i in deck.node_ids[pts]]))
     tr = modal_transient(modal, t_end=grid[-1], dt=deck.dt, times=grid, loads=loads,
                          damping=deck.damping, probes=probes)
@@ -414,6 +622,46 @@ def _id_lines(ids, per_line: int = 16) -> list[str]:
     return [", ".join(ids[i:i + per_line]) for i in range(0, len(ids), per_line)]
 
 
+def dynamic_step_lines(*, amplitudes: Mapping[str, Amplitude], n_modes: int, dt: float,
+                       total: float, damping=None, cloads: Sequence[tuple] = (),
+                       output: Sequence[str] = ()) -> list[str]:
+    """Deck lines from the ``*AMPLITUDE`` s to the end: a ``*FREQUENCY, STORAGE=YES`` step with
+    ``n_modes`` and a ``*MODAL DYNAMIC`` step (``dt, total``, ``*STEP, INC=`` large enough)
+    with ``damping``, the ``cloads`` ``(amplitude name or None, node or set, dof, value)``
+    and ``*NODE PRINT`` (U) of the ``output`` sets."""
+    if not (dt > 0 and total > 0 and dt <= total):
+        raise InputError("dt", f"needs 0 < dt <= total, got dt={dt:g}, total={total:g}")
+    out = []
+    for k, a in amplitudes.items():
+        out.append(f"*AMPLITUDE, NAME={k.upper()}")
+        pairs = [f"{_num(t)}, {_num(v)}" for t, v in zip(a.times, a.values)]
+        out += [", ".join(pairs[i:i + 4]) for i in range(0, len(pairs), 4)]
+    n_inc = int(np.ceil(total / dt)) + 1
+    out += ["*STEP", "*FREQUENCY, STORAGE=YES", f"{int(n_modes)}", "*END STEP",
+            f"*STEP, INC={max(n_inc, DEFAULT_INC)}", "*MODAL DYNAMIC",
+            f"{_num(dt)}, {_num(total)}"]
+    if isinstance(damping, RayleighDamping):
+        out += ["*MODAL DAMPING, RAYLEIGH", f", , {_num(damping.alpha)}, {_num(damping.beta)}"]
+    elif isinstance(damping, DirectDamping):
+        out.append("*MODAL DAMPING")
+        if damping.default:
+            out.append(f"1, {int(n_modes)}, {_num(damping.default)}")
+        out += [f"{int(a)}, {int(b)}, {_num(z)}" for a, b, z in damping.ranges]
+    elif damping is not None:
+        raise InputError("damping", f"{type(damping).__name__} has no CalculiX keyword; use "
+                         "DirectDamping or RayleighDamping")
+    groups: dict = {}
+    for amp, node, dof, value in cloads:
+        groups.setdefault(amp.upper() if amp else None, []).append((node, dof, value))
+    for amp, rows in groups.items():
+        out.append("*CLOAD" + (f", AMPLITUDE={amp}" if amp else ""))
+        out += [f"{node}, {int(dof)}, {_num(value)}" for node, dof, value in rows]
+    for k in output:
+        out += [f"*NODE PRINT, NSET={k}", "U"]
+    out.append("*END STEP")
+    return out
+
+
 def write_modal_dynamic_deck(path, mesh, materials: Mapping, *, node_sets: Mapping[str, object],
                              fixed: Sequence[str], loads: Sequence[DeckLoad],
                              amplitudes: Mapping[str, Amplitude], n_modes: int, dt: float,
@@ -443,34 +691,77 @@ def write_modal_dynamic_deck(path, mesh, materials: Mapping, *, node_sets: Mappi
     if fixed:
         out.append("*BOUNDARY")
         out += [f"{str(k).upper()}, 1, 3" for k in fixed]
-    for k, a in amplitudes.items():
-        out.append(f"*AMPLITUDE, NAME={k.upper()}")
-        pairs = [f"{_num(t)}, {_num(v)}" for t, v in zip(a.times, a.values)]
-        out += [", ".join(pairs[i:i + 4]) for i in range(0, len(pairs), 4)]
-    n_inc = int(np.ceil(total / dt)) + 1
-    out += ["*STEP", "*FREQUENCY, STORAGE=YES", f"{int(n_modes)}", "*END STEP",
-            f"*STEP, INC={max(n_inc, DEFAULT_INC)}", "*MODAL DYNAMIC",
-            f"{_num(dt)}, {_num(total)}"]
-    if isinstance(damping, RayleighDamping):
-        out += ["*MODAL DAMPING, RAYLEIGH", f", , {_num(damping.alpha)}, {_num(damping.beta)}"]
-    elif isinstance(damping, DirectDamping):
-        out.append("*MODAL DAMPING")
-        if damping.default:
-            out.append(f"1, {int(n_modes)}, {_num(damping.default)}")
-        out += [f"{int(a)}, {int(b)}, {_num(z)}" for a, b, z in damping.ranges]
-    elif damping is not None:
-        raise InputError("damping", f"{type(damping).__name__} has no CalculiX keyword; use "
-                         "DirectDamping or RayleighDamping")
     for ld in loads:
-        amp = f", AMPLITUDE={ld.amplitude.upper()}" if ld.amplitude else ""
         if ld.amplitude and ld.amplitude not in amplitudes and \
                 ld.amplitude.upper() not in {k.upper() for k in amplitudes}:
             raise InputError("loads", f"amplitude {ld.amplitude!r} is not defined")
-        out += [f"*CLOAD{amp}", f"{str(ld.nodes).upper()}, {int(ld.dof)}, {_num(ld.value_N)}"]
-    for k in output:
-        out += [f"*NODE PRINT, NSET={str(k).upper()}", "U"]
-    out.append("*END STEP")
+    out += dynamic_step_lines(
+        amplitudes=amplitudes, n_modes=n_modes, dt=dt, total=total, damping=damping,
+        cloads=[(ld.amplitude, str(ld.nodes).upper(), int(ld.dof), float(ld.value_N))
+                for ld in loads], output=[str(k).upper() for k in output])
     return atomic_write_text(path, "\n".join(out) + "\n")
+
+
+def write_complex_frequency_deck(path, mesh, materials: Mapping, *,
+                                node_sets: Mapping[str, object], fixed: Sequence[str],
+                                speed_rad_s: float, n_modes: int, n_complex: int | None = None,
+                                axis=(1.0, 0.0, 0.0), point=(0.0, 0.0, 0.0),
+                                heading: str = "synchrofem complex frequency") -> Path:
+    """A CalculiX 2.20 rotating-frame eigenvalue deck of a solid spinning at ``speed_rad_s``
+    about ``axis`` through ``point`` (``ccx`` manual, complex frequency analysis):
+    ``*STATIC`` with ``*DLOAD`` ``CENTRIF`` (``Omega^2``, point, axis) on every element,
+    ``*FREQUENCY, STORAGE=YES`` with ``n_modes`` and ``*COMPLEX FREQUENCY, CORIOLIS`` with
+    ``n_complex`` (default ``n_modes``), both in ``*STEP, PERTURBATION`` steps (the
+    eigenmodes then include the centrifugal prestress and spin softening; the complex step
+    checks that its perturbation flag equals that of the stored modes). ``fixed``: node sets
+    held in DOFs 1-3."""
+    names = {k.upper(): np.asarray(v, dtype=np.int64).ravel() for k, v in node_sets.items()}
+    for k in list(fixed):
+        if str(k).upper() not in names:
+            raise InputError("node_sets", f"set {k!r} is not in node_sets {sorted(names)}")
+    if not speed_rad_s >= 0:
+        raise InputError("speed_rad_s", f"must be >= 0 rad/s, got {speed_rad_s:g}")
+    a = np.asarray(axis, float).reshape(3)
+    if not np.linalg.norm(a) > 0:
+        raise InputError("axis", "must be a nonzero vector")
+    a = a / np.linalg.norm(a)
+    n_complex = int(n_modes if n_complex is None else n_complex)
+    if not 1 <= n_complex <= int(n_modes):
+        raise InputError("n_complex", f"must be in [1, {int(n_modes)}] (the modes of the "
+                         f"*FREQUENCY step), got {n_complex}")
+    path = Path(path)
+    write_inp(path, mesh, materials, heading=heading)
+    out = [path.read_text().rstrip("\n")]
+    elsets = re.findall(r"^\*ELEMENT, TYPE=\S+, ELSET=(\S+)$", out[0], flags=re.M)
+    for k, pts in names.items():
+        out.append(f"*NSET, NSET={k}")
+        out += _id_lines(np.unique(pts) + 1)
+    out.append("*BOUNDARY")
+    out += [f"{str(k).upper()}, 1, 3" for k in fixed]
+    p = np.asarray(point, float).reshape(3)
+    centrif = ", ".join(_num(v) for v in (speed_rad_s ** 2, *p, *a))
+    out += ["*STEP", "*STATIC", "*DLOAD"] + [f"{es}, CENTRIF, {centrif}" for es in elsets]
+    out += ["*END STEP", "*STEP, PERTURBATION", "*FREQUENCY, STORAGE=YES", f"{int(n_modes)}",
+            "*END STEP", "*STEP, PERTURBATION", "*COMPLEX FREQUENCY, CORIOLIS",
+            f"{n_complex}", "*END STEP"]
+    return atomic_write_text(path, "\n".join(out) + "\n")
+
+
+def read_ccx_complex_frequencies(dat_text: str):
+    """(frequency Hz (k,), growth rate rad/s (k,), turning direction 'F'/'B' (k,)) of the
+    last ``*COMPLEX FREQUENCY`` step of a ccx ``.dat`` file: its EIGENVALUE OUTPUT table
+    (``MODE NO, real part rad/time, real part cycles/time, imaginary part rad/time``) and the
+    EIGENMODE TURNING DIRECTION table that follows it."""
+    turning = dat_text.rsplit("E I G E N M O D E   T U R N I N G   D I R E C T I O N", 1)
+    if len(turning) != 2:
+        raise InputError("dat", "no complex frequency output (EIGENMODE TURNING DIRECTION)")
+    head = turning[0].rsplit("E I G E N V A L U E   O U T P U T", 1)[1]
+    head = head.split("P A R T I C I P A T I O N", 1)[0]
+    rows = re.findall(r"^\s*\d+\s+(\S+)\s+(\S+)\s+(\S+)\s*$", head, flags=re.M)
+    dirs = re.findall(r"^\s*\d+\s+([FB])\s*$", turning[1], flags=re.M)
+    f = np.array([float(r[1]) for r in rows])
+    g = np.array([float(r[2]) for r in rows])
+    return f, g, np.array(dirs[:len(f)])
 
 
 _DISP = re.compile(r"displacements \(vx,vy,vz\) for set (\S+) and time\s+(\S+)")

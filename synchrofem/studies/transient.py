@@ -2,7 +2,8 @@
 Figs 4.6-4.13) on the linearized mechanism model, and the Campbell diagrams.
 
 Cases: every synchronizer x shaft configuration x backlash state (min / nom / max: the 36 of
-Table 4.1), for every bearing reading in ``bearings`` (revolute, pinned), plus the states in
+Table 4.1; the three axial sleeve positions of ``sleeve_ring_clearance_*``, vibration.toml),
+for every bearing reading in ``bearings`` (revolute, pinned), plus the states in
 ``extra_states`` (``flank``: the detent ball on one flank). One JSON per finished case in
 ``cases/`` (:class:`synchrofem.store.ResultStore`, keyed by a hash of the case's inputs, the
 model version and every assumption of its synchronizer), so a killed run resumes. Outputs:
@@ -141,7 +142,8 @@ def _tables(records: list[dict], outdir: Path) -> None:
     thesis = _thesis()
     header = ["synchronizer", "backlash", "shafts", "bearing", "thesis_f_hz", "thesis_amp_um",
               "f_hz", "amp_um", "elastic_f_hz", "elastic_amp_um", "sleeve_axial_mode_hz",
-              "first_flexible_hz", "peak_um", "df_hz", "record_s"]
+              "first_flexible_hz", "peak_um", "df_hz", "record_s", "sleeve_offset_mm",
+              "sleeve_ring_clearance_mm"]
     rows = []
     for r in records:
         tf, ta = thesis.get((r["synchronizer"], r["shafts"], r["backlash"]), (None, None))
@@ -149,7 +151,9 @@ def _tables(records: list[dict], outdir: Path) -> None:
                      r["resonance_frequency_hz"], r["max_amplitude_um"],
                      r["elastic"]["resonance_frequency_hz"], r["elastic"]["max_amplitude_um"],
                      r["sleeve_axial_mode_hz"], r["flexible_hz"][0] if r["flexible_hz"] else None,
-                     r["peak_displacement_um"], r["df_hz"], r["record_s"]])
+                     r["peak_displacement_um"], r["df_hz"], r["record_s"],
+                     1e3 * r["state"]["sleeve_offset_m"],
+                     1e3 * r["state"]["sleeve_ring_clearance_m"]])
     write_rows(outdir / "cases.csv", header, rows)
     main = [x for x in rows if x[3] == "revolute" and x[1] in TABLE_STATES]
     write_rows(outdir / "table_4_1.csv", header, main)

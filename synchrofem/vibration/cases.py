@@ -14,6 +14,10 @@ displacement (docs/vibration.md).
 * **Monitor**: the axial displacement (x, absolute) of the sleeve at the fork pad
   (``sleeve:fork:ux``): the load acts there and along x, and the thesis's "sleeve position"
   study varies exactly that motion.
+* **Shaft model**: ``beam`` (the study's) or ``solid`` (:mod:`synchrofem.vibration.model`);
+  :func:`write_case_deck` writes the ``solid`` case as a CalculiX 2.20 deck, which ccx runs
+  with the same modes (1e-5) and monitored history (4e-7 of the peak;
+  tests/test_vibration_deck.py).
 * **Spectrum**: Hann window over the record ``[0, T)`` sampled every
   ``transient_output_step`` (T = ``transient_record_length``, df = 1/T), largest peak in
   ``[df, 100 Hz]`` (the thesis's range of interest) with the three-bin Hann estimator of
@@ -32,6 +36,7 @@ import scipy.sparse as sp
 from synchrofem import catalog
 from synchrofem.errors import InputError, require_nonnegative, require_positive
 from synchrofem.fe.damping import DirectDamping, RayleighDamping
+from synchrofem.fe.deck_system import write_system_deck
 from synchrofem.fe.loads import Amplitude, BaseMotion, Load
 from synchrofem.fe.modal import ModalResult, solve_modal
 from synchrofem.fe.spectrum import spectrum
@@ -40,7 +45,7 @@ from synchrofem.store import params_hash
 from synchrofem.units import RPM_TO_RAD_S
 from synchrofem.vibration import model as mech
 
-MODEL_VERSION = 1
+MODEL_VERSION = 2
 F_MAX_HZ = 100.0          # thesis 4.2.2: "the range of interest ... is lower than 100 Hz"
 MONITOR = "sleeve:fork:ux"
 
@@ -60,6 +65,8 @@ class CaseSpec:
     record_s: float | None = None
     dt_s: float | None = None
     n_modes: int | None = None
+    shaft_model: str = "beam"                 # "solid": the variant written for CalculiX
+    solid_size_m: float | None = None         # None: solid_shaft_mesh_size (solid only)
 
     def resolved(self) -> "CaseSpec":
         """Every None replaced by its catalog value; bad values raise InputError."""
@@ -85,7 +92,15 @@ class CaseSpec:
             float(a("fork_pulse_fall_time") if self.fall_s is None else self.fall_s),
             float(a("transient_record_length") if self.record_s is None else self.record_s),
             float(a("transient_output_step") if self.dt_s is None else self.dt_s),
-            int(a("transient_modes") if self.n_modes is None else self.n_modes))
+            int(a("transient_modes") if self.n_modes is None else self.n_modes),
+            self.shaft_model,
+            None if self.shaft_model != "solid" else float(
+                a("solid_shaft_mesh_size") if self.solid_size_m is None else self.solid_size_m))
+        if out.shaft_model not in mech.SHAFT_MODELS:
+            raise InputError("shaft-model", f"must be one of {', '.join(mech.SHAFT_MODELS)}, "
+                             f"got {out.shaft_model!r}")
+        if out.solid_size_m is not None:
+            require_positive("solid_size_m", out.solid_size_m, "m")
         if out.damping_ratio is not None and not 0.0 <= out.damping_ratio < 1.0:
             raise InputError("damping-ratio", f"must be in [0, 1), got {out.damping_ratio:g}")
         if out.rayleigh is not None:
@@ -218,13 +233,44 @@ def damping_model(spec: CaseSpec):
     return DirectDamping.uniform(spec.damping_ratio)
 
 
+def case_model(spec: CaseSpec) -> mech.MechanismModel:
+    """The mechanism model of a (resolved) case."""
+    return mech.synchronizer_model(spec.synchronizer, spec.shafts, spec.backlash, spec.bearing,
+                                   shaft_model=spec.shaft_model, solid_size_m=spec.solid_size_m)
+
+
+def write_case_deck(spec: CaseSpec, path, *, model: mech.MechanismModel | None = None):
+    """The case as a CalculiX 2.20 deck (:func:`synchrofem.fe.deck_system.write_system_deck`):
+    the solid-shaft model, the fork pulse, the damping, the monitor point as probe node set
+    ``SLEEVE_FORK`` (DOF 1 = the monitored ux). The rotational base motion is not written: it
+    is a rigid rotation about x (no *BASE MOTION of ccx prescribes a free rotation) and leaves
+    the monitored axial displacement unchanged (docs/vibration.md). Returns the
+    :class:`~synchrofem.fe.deck_system.SystemDeck`."""
+    spec = spec.resolved()
+    if spec.shaft_model != "solid":
+        raise InputError("shaft-model", "a CalculiX deck needs --shaft-model solid: ccx 2.20 "
+                         "has no element that reproduces the Timoshenko beam shafts "
+                         "(docs/vibration.md)")
+    m = model or case_model(spec)
+    heading = (f"synchrofem transient case {spec.synchronizer} {spec.shafts} backlash "
+               f"{spec.backlash} bearing {spec.bearing}")
+    notes = [f"shafts: solid P2 tetrahedra, h = {spec.solid_size_m * 1e3:g} mm",
+             f"monitor {MONITOR}: DOF 1 of node set SLEEVE_FORK (m)",
+             f"fork pulse {spec.force_N:g} N, {spec.rise_s * 1e3:g} ms up, {spec.fall_s * 1e3:g}"
+             f" ms down; damping {damping_model(spec)}",
+             "base motion (a rigid rotation about x) not written: it adds no axial motion"]
+    return write_system_deck(path, m.builder, m.system, n_modes=spec.n_modes, dt=spec.dt_s,
+                             total=spec.record_s, loads=[fork_load(m, spec)],
+                             probes=[monitor_probe(m)], damping=damping_model(spec),
+                             heading=heading, notes=notes)
+
+
 def run_case(spec: CaseSpec, *, modal: ModalResult | None = None,
              model: mech.MechanismModel | None = None, backend: str = "superlu"
              ) -> CaseResult:
     """Modes (unless given), transient and spectrum of one case (module doc)."""
     spec = spec.resolved()
-    m = model or mech.synchronizer_model(spec.synchronizer, spec.shafts, spec.backlash,
-                                         spec.bearing)
+    m = model or case_model(spec)
     if modal is None:
         modal = solve_modal(m.system, spec.n_modes, backend=backend)
     base = None

@@ -10,6 +10,16 @@ study's layout, :mod:`synchrofem.assembly.shafts`), the Table 3.1 inertia lumped
 end. Bearings: input end revolute (thesis "only free to rotate") or ``pinned`` (a ball joint:
 free to rotate about every axis); output end cylindrical.
 
+Shaft model (``build(shaft_model=...)``): ``beam`` (above, the study's model) or ``solid``:
+the same two hollow shafts meshed with P2 tetrahedra (:func:`shaft_mesh`), each end face
+coupled rigidly (:func:`synchrofem.fe.constraints.rigid`) to a 6-DOF node at its centre, which
+takes the place of the beam's end node (hub and clutch body on the near ends, bearings and the
+applied inertia on the far ends). This is the variant that
+:func:`synchrofem.fe.deck_system.write_system_deck` writes for CalculiX (ccx 2.20 has no
+element that reproduces the beams: docs/transient.md); its first shaft-bending pair lies 0.7-1.8 %
+above the beam model's (SC-74 at 8 mm: Lmax-Dmin 422.0 / 419.2 Hz, Lmin-Dmax 3050.0 / 2995.2 Hz;
+docs/vibration.md), its axial modes (the detent mode) coincide.
+
 Joints (Table 3.4, axis x, :func:`synchrofem.fe.system.offset_joint`): hub-sleeve cylindrical
 (sleeve free to slide and turn), hub-strut cylindrical at each strut (free to slide and turn
 about its axis), ring k - ring k+1 / clutch body: cylindrical while the cone gap is open,
@@ -18,13 +28,15 @@ would also centre the ring on the sleeve, closing a transverse loop hub-sleeve-r
 body between the two shafts; the ring is centred by its cone (the blocker teeth have radial
 clearance), so the link is off unless ``ring_on_sleeve``.
 
-Springs per backlash state (:data:`STATES`; sleeve-ring axial clearance
-``c = ring_backlash_<state>``, sleeve offset toward the ring ``e = sleeve_ring_gap - c``):
+Springs per backlash state (:data:`STATES`, thesis 4.2.2: three sleeve positions; axial
+sleeve-ring clearance ``c = sleeve_ring_clearance_<state>`` of vibration.toml, 0.2 / 0.5 /
+0.8 mm = sleeve_ring_gap - / + strut_ring_gap, sleeve offset toward the ring
+``e = sleeve_ring_gap - c``):
 
 | state | e | detent ball | strut - ring | ring - cone |
 | --- | --- | --- | --- | --- |
-| max | -0.1 mm | seated on both flanks (preloaded Hertz) | open | seated |
-| nom | +0.1 mm | seated on both flanks | open | seated |
+| max | -0.3 mm = -strut_ring_gap | seated on both flanks (preloaded Hertz) | open | seated |
+| nom | 0 (neutral) | seated on both flanks | open | seated |
 | min | +0.3 mm = strut_ring_gap | seated on both flanks | closed (flat punch) | seated |
 | flank | beyond | on one flank (detent spring) | closed | seated |
 
@@ -44,14 +56,19 @@ import numpy as np
 
 from synchrofem import catalog
 from synchrofem.assembly.shafts import BEAM_ELEMENT_M
-from synchrofem.errors import InputError
-from synchrofem.fe import beam, gyroscopic
-from synchrofem.fe.system import System, SystemBuilder, offset_joint
+from synchrofem.errors import InputError, warn
+from synchrofem.fe import beam, gyroscopic, shapes
+from synchrofem.fe import constraints as con
+from synchrofem.fe.deck_system import DeckBuilder
+from synchrofem.fe.groups import region
+from synchrofem.fe.solid import solid_model
+from synchrofem.fe.system import System, offset_joint
 from synchrofem.mesh.params import clutch_body_params, layout, shaft_params, strut_geometry
 from synchrofem.vibration import stiffness
 
 STATES = ("min", "nom", "max", "flank")
 BEARINGS = ("revolute", "pinned")
+SHAFT_MODELS = ("beam", "solid")
 _BEARING_KIND = {"revolute": "revolute", "pinned": "spherical"}
 AXIS = np.array([1.0, 0.0, 0.0])
 
@@ -100,6 +117,7 @@ class Layout:
     bearing: str = "revolute"
     fork_point: tuple = (0.0, 0.0, 0.0)
     info: dict = field(default_factory=dict)
+    shaft_diameters_m: tuple | None = None   # (outer, inner) of both shafts: solid shafts
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,6 +127,8 @@ class MechanismModel:
     nodes: dict                    # body name -> (dofs6, xyz)
     input_nodes: tuple             # dofs of the input beam nodes (far end last)
     output_nodes: tuple
+    builder: DeckBuilder | None = None   # what the system was built from (deck writer)
+    shaft_model: str = "beam"
 
     @cached_property
     def body_names(self) -> tuple:
@@ -129,27 +149,86 @@ class MechanismModel:
         return row
 
 
-def build(lay: Layout, gyroscopic_terms: bool = False, output_spin_ratio: float = 1.0,
-          element_m: float = BEAM_ELEMENT_M) -> MechanismModel:
-    """Assemble the constrained system of a :class:`Layout`. ``gyroscopic_terms``: add the
-    gyroscopic matrix per unit input spin (output side scaled by ``output_spin_ratio``)."""
-    b = SystemBuilder(None)
+def _beam_shafts(b, lay: Layout, spin: dict, gyroscopic_terms: bool, element_m: float) -> dict:
+    """Timoshenko beams of ``element_m`` elements; returns the four shaft-end nodes
+    ``{("input" | "output", "near" | "far"): (dofs6, xyz)}`` and the beam nodes."""
     steel = lay.shaft_material
-    spin = {"input": 1.0, "output": float(output_spin_ratio)}
-    beams = {}
+    ends, beams = {}, {}
     for key, (x0, x1), body in (("input", lay.input_shaft, "input_shaft"),
                                 ("output", lay.output_shaft, "output_shaft")):
         n_el = max(1, int(round(abs(x1 - x0) / element_m)))
         nodes = b.add_beam((x0, 0, 0), (x1, 0, 0), lay.section, steel, n_el, body=body)
-        beams[key] = nodes
+        beams[key] = tuple(nodes)
         if gyroscopic_terms:
             pts = np.linspace(x0, x1, n_el + 1)
             for na, nb, pa, pb in zip(nodes[:-1], nodes[1:], pts[:-1], pts[1:]):
                 b.add_gyroscopic(np.concatenate([na, nb]), spin[key] * gyroscopic.timoshenko_beam(
                     (pa, 0, 0), (pb, 0, 0), lay.section, steel))
+        ends[(key, "near")] = (nodes[0], (x0, 0.0, 0.0))
+        ends[(key, "far")] = (nodes[-1], (x1, 0.0, 0.0))
+    return ends, beams
+
+
+def shaft_mesh(lay: Layout, size_m: float):
+    """The two shafts as separately meshed hollow cylinders (P2 tetrahedra, ``size_m``),
+    parts ``input_shaft`` / ``output_shaft``, end faces ``x0`` (smaller x) / ``x1``."""
+    if lay.shaft_diameters_m is None:
+        raise InputError("shaft_diameters_m", "solid shafts need the layout's shaft diameters")
+    r_out, r_in = (0.5 * d for d in lay.shaft_diameters_m)
+    tubes = [(name, min(x0, x1), max(x0, x1), r_in, r_out, "bore", "outer")
+             for name, (x0, x1) in (("input_shaft", lay.input_shaft),
+                                    ("output_shaft", lay.output_shaft))]
+    return shapes.coaxial_tubes(tubes, size_m)
+
+
+def _solid_shafts(lay: Layout, size_m: float):
+    """Solid shafts (module doc): a builder on their solid model and the four shaft-end
+    reference nodes, each coupled rigidly to its end face (the beam's rigid cross-section
+    at the node it replaces)."""
+    mesh = shaft_mesh(lay, size_m)
+    mats = {"input_shaft": lay.shaft_material, "output_shaft": lay.shaft_material}
+    solid = solid_model(mesh, mats)
+    b = DeckBuilder(solid, mesh=mesh, materials=mats)
+    ends = {}
+    for key, (x0, x1) in (("input", lay.input_shaft), ("output", lay.output_shaft)):
+        name = f"{key}_shaft"
+        for end, x in (("near", x0), ("far", x1)):
+            face = np.unique(region(mesh, f"surf:{name}:{'x0' if x == min(x0, x1) else 'x1'}"))
+            xyz = (float(x), 0.0, 0.0)
+            ref = b.add_node(xyz, name=f"{name}:{end}", body=name)
+            b.constrain(lambda n, face=face, ref=ref, xyz=xyz, name=name, end=end: con.rigid(
+                solid.points[face], solid.node_dofs(face), np.array(xyz), ref, n,
+                f"{name} {end} face"))
+            ends[(key, end)] = (ref, xyz)
+    return b, ends
+
+
+def build(lay: Layout, gyroscopic_terms: bool = False, output_spin_ratio: float = 1.0,
+          element_m: float = BEAM_ELEMENT_M, shaft_model: str = "beam",
+          solid_size_m: float | None = None) -> MechanismModel:
+    """Assemble the constrained system of a :class:`Layout`. ``gyroscopic_terms``: add the
+    gyroscopic matrix per unit input spin (output side scaled by ``output_spin_ratio``;
+    beams only). ``shaft_model``: ``beam`` (Timoshenko beams of ``element_m``) or ``solid``
+    (P2 tetrahedra of ``solid_size_m``, end faces coupled rigidly to the shaft-end nodes;
+    the variant that :func:`synchrofem.fe.deck_system.write_system_deck` writes for
+    CalculiX, docs/vibration.md)."""
+    if shaft_model not in SHAFT_MODELS:
+        raise InputError("shaft_model", f"must be one of {', '.join(SHAFT_MODELS)}, got "
+                         f"{shaft_model!r}")
+    spin = {"input": 1.0, "output": float(output_spin_ratio)}
+    if shaft_model == "beam":
+        b = DeckBuilder(None)
+        ends, beams = _beam_shafts(b, lay, spin, gyroscopic_terms, element_m)
+    else:
+        if gyroscopic_terms:
+            raise InputError("shaft_model", "the gyroscopic (Campbell) model uses beam shafts")
+        if solid_size_m is None or not solid_size_m > 0:
+            raise InputError("solid_size_m", f"solid shafts need a mesh size > 0 m, got "
+                             f"{solid_size_m!r}")
+        b, ends = _solid_shafts(lay, solid_size_m)
+        beams = {k: (ends[(k, "near")][0], ends[(k, "far")][0]) for k in ("input", "output")}
     nodes: dict = {}
-    anchors = {0: (beams["input"][0], (lay.input_shaft[0], 0.0, 0.0)),
-               1: (beams["output"][0], (lay.output_shaft[0], 0.0, 0.0))}
+    anchors = {0: ends[("input", "near")], 1: ends[("output", "near")]}
     for i, body in enumerate(lay.bodies):
         if i in anchors:
             dofs, xyz = anchors[i]
@@ -175,8 +254,8 @@ def build(lay: Layout, gyroscopic_terms: bool = False, output_spin_ratio: float 
         da, xa = (None, None) if s.body_a is None else nodes[s.body_a]
         db, xb = nodes[s.body_b]
         b.add_link_spring(da, xa, db, xb, s.point, s.K3)
-    far_in, far_out = beams["input"][-1], beams["output"][-1]
-    x_in, x_out = (lay.input_shaft[1], 0.0, 0.0), (lay.output_shaft[1], 0.0, 0.0)
+    far_in, x_in = ends[("input", "far")]
+    far_out, x_out = ends[("output", "far")]
     kind = _BEARING_KIND[lay.bearing]
     b.constrain(lambda n: offset_joint(kind, None, x_in, far_in, x_in, x_in, n,
                                        f"bearing input_shaft ({lay.bearing})"))
@@ -185,7 +264,8 @@ def build(lay: Layout, gyroscopic_terms: bool = False, output_spin_ratio: float 
     b.add_inertia(far_out, 0.0, (lay.applied_inertia_kgm2, 0.0, 0.0))
     if gyroscopic_terms:
         b.add_gyroscopic(far_out, spin["output"] * gyroscopic.rigid_body(lay.applied_inertia_kgm2))
-    return MechanismModel(lay, b.build(), nodes, tuple(beams["input"]), tuple(beams["output"]))
+    return MechanismModel(lay, b.build(), nodes, beams["input"], beams["output"], b,
+                          shaft_model)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -197,9 +277,13 @@ def state_geometry(syn, state: str) -> dict:
         raise InputError("backlash", f"must be one of {', '.join(STATES)}, got {state!r}")
     a = syn.a
     g_sr, g_st = a("sleeve_ring_gap"), a("strut_ring_gap")
-    c = a(f"ring_backlash_{state}") if state != "flank" else 0.0
+    c = a(f"sleeve_ring_clearance_{state}") if state != "flank" else 0.0
     e = g_sr - c
     struts_on_ring = e >= g_st - 1e-12
+    if state != "flank" and e > g_st + 1e-9:
+        warn(f"backlash {state}: sleeve_ring_clearance_{state} = {c * 1e3:.3g} mm puts the "
+             f"sleeve {e * 1e3:.3g} mm off neutral, beyond strut_ring_gap = {g_st * 1e3:.3g} "
+             "mm: the struts would press ring 1 off its seat; modelled as struts on the ring")
     return {"sleeve_offset_m": e, "sleeve_ring_clearance_m": max(g_sr - e, 0.0),
             "ball": "one flank" if state == "flank" else "both flanks",
             "strut_ring": "closed" if struts_on_ring else "open", "ring_cone": "seated"}
@@ -290,13 +374,21 @@ def synchronizer_layout(name: str, shafts: str = "Lmax-Dmin", backlash: str = "n
             "fork_radius_m": r_fork}
     return Layout(syn.name, tuple(bodies), tuple(joints), tuple(springs), (0.0, x_in1),
                   (x_cb, x_out1), sec, steel, syn.test.applied_inertia_kgm2, bearing,
-                  (st["sleeve_offset_m"], r_fork, 0.0), info)
+                  (st["sleeve_offset_m"], r_fork, 0.0), info,
+                  (cfg.outer_diameter_m, cfg.inner_diameter_m))
 
 
 def synchronizer_model(name: str, shafts: str = "Lmax-Dmin", backlash: str = "nom",
-                       bearing: str = "revolute", gyroscopic_terms: bool = False
+                       bearing: str = "revolute", gyroscopic_terms: bool = False,
+                       shaft_model: str = "beam", solid_size_m: float | None = None
                        ) -> MechanismModel:
+    """The mechanism model of a catalog synchronizer; ``shaft_model="solid"`` meshes the
+    shafts with P2 tetrahedra of ``solid_size_m`` (default: the ``solid_shaft_mesh_size``
+    assumption), the variant written for CalculiX."""
     syn = catalog.load(name)
     lay = synchronizer_layout(syn, shafts, backlash, bearing)
     ratio = syn.test.output_speed_rpm / syn.test.input_speed_rpm
-    return build(lay, gyroscopic_terms, ratio)
+    if shaft_model == "solid" and solid_size_m is None:
+        solid_size_m = syn.a("solid_shaft_mesh_size")
+    return build(lay, gyroscopic_terms, ratio, shaft_model=shaft_model,
+                 solid_size_m=solid_size_m)
