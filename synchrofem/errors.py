@@ -3,21 +3,30 @@
 ``InputError`` names the offending parameter and its valid range in one line; the CLI turns it
 into exit code 2 without a traceback. ``PhysicsWarning`` flags input that is legal but
 physically dubious (a self-locking cone, a blocker that does not block).
+
+:func:`input_path` and :func:`read_input_text` are the one check of a file the user names
+(exists, is a file, readable, decodes): every reader of user files goes through them, so a
+folder, an unreadable or a binary file is an ``InputError`` naming the parameter, never an
+``OSError`` or ``UnicodeDecodeError`` from deep inside a parser.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import warnings
+from pathlib import Path
 
 import numpy as np
 
 
 class InputError(ValueError):
-    """Bad input: ``parameter`` is the name of the offending input."""
+    """Bad input: ``parameter`` is the name of the offending input, ``message`` what is wrong
+    with it and what is allowed."""
 
     def __init__(self, parameter: str, message: str):
         self.parameter = parameter
+        self.message = message
         super().__init__(f"{parameter}: {message}")
 
 
@@ -69,3 +78,58 @@ def require_range(name: str, value, low: float, high: float, unit: str = "",
         rng = f"{lb}{low:g}, {high:g}{hb}" if math.isfinite(high) else f"{lb}{low:g}, inf)"
         raise InputError(name, f"must be in {rng} {unit}".rstrip() + f", got {bad:g}")
     return value
+
+
+def require_finite(name: str, value):
+    """Return ``value`` if every entry is a finite number."""
+    _as_array(name, value)
+    return value
+
+
+def require_int(name: str, value, low: int, high: int):
+    """Return ``value`` as an int if it is an integer (not a bool) in [low, high]."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (float, np.floating)) and math.isfinite(value) \
+                and float(value).is_integer():
+            value = int(value)
+        else:
+            raise InputError(name, f"must be an integer in [{low}, {high}], got {value!r}")
+    if not low <= int(value) <= high:
+        raise InputError(name, f"must be an integer in [{low}, {high}], got {int(value)}")
+    return int(value)
+
+
+def input_path(parameter: str, path, what: str = "file") -> Path:
+    """``path`` if it names an existing, readable regular file (InputError otherwise)."""
+    p = Path(path)
+    if str(path).strip() == "":
+        raise InputError(parameter, f"needs a {what} name, got an empty string")
+    if not p.exists():
+        raise InputError(parameter, f"no such {what} {str(p)!r}")
+    if p.is_dir():
+        raise InputError(parameter, f"{str(p)!r} is a folder, not a {what}")
+    if not p.is_file():
+        raise InputError(parameter, f"{str(p)!r} is not a regular {what}")
+    if not os.access(p, os.R_OK):
+        raise InputError(parameter, f"{str(p)!r} is not readable (permission denied)")
+    return p
+
+
+def read_input_text(parameter: str, path, what: str = "file") -> str:
+    """Text of a user's input file (UTF-8); InputError naming ``parameter`` if it is missing,
+    a folder, unreadable, binary (not UTF-8, or holding NUL bytes) or empty."""
+    p = input_path(parameter, path, what)
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise InputError(parameter, f"cannot read {str(p)!r}: {exc.strerror or exc}") from None
+    if not data.strip():
+        raise InputError(parameter, f"{str(p)!r} is empty")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(parameter, f"{str(p)!r} is not a UTF-8 text {what} (byte "
+                         f"{exc.start} is not text)") from None
+    if "\x00" in text:
+        raise InputError(parameter, f"{str(p)!r} is not a text {what} (holds NUL bytes)")
+    return text

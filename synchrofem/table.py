@@ -4,9 +4,11 @@ Two views of a table: rows (``list[dict[str, str]]``, as read) and columns
 (``dict[name, 1-D array]``: numeric columns become float arrays with empty cells NaN, others
 object arrays). One float policy for writing: ``%.15g`` (round-trips every value a model
 computes to 1 ulp and prints 0.1 + 0.2 as 0.3, no float noise); NaN -> empty cell; infinities
-``inf`` / ``-inf``; integers as integers. Reading validates the file (exists, is a file, UTF-8,
-a header without empty or duplicated names, no ragged row) and names what is wrong.
-Writing is atomic (:func:`synchrofem.store.atomic_write_text`).
+``inf`` / ``-inf``; integers as integers. Reading validates the file (exists, is a readable
+file, UTF-8 text, a header without empty or duplicated names, no ragged row) and names what
+is wrong and where (file line numbers); ``parameter`` is the name the error carries (the
+option or argument that named the file). Writing is atomic
+(:func:`synchrofem.store.atomic_write_text`).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, read_input_text
 from synchrofem.store import atomic_write_text
 
 
@@ -67,39 +69,39 @@ def write_columns(path, columns: dict) -> Path:
     return write_rows(path, names, ([columns[c][i] for c in names] for i in range(n)))
 
 
-def _records(path) -> tuple[list[str], list[list[str]]]:
+def _records(path, parameter: str = "table") -> tuple[list[str], list[list[str]], list[int]]:
+    """(header, data rows, file line number of each data row)."""
     path = Path(path)
-    if not path.exists():
-        raise InputError("table", f"no such file {str(path)!r}")
-    if not path.is_file():
-        raise InputError("table", f"{str(path)!r} is not a file")
+    text = read_input_text(parameter, path, "CSV file")
+    records, lines = [], []
+    reader = csv.reader(io.StringIO(text))
     try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise InputError("table", f"{path} is not a UTF-8 text (CSV) file") from None
-    try:
-        records = [r for r in csv.reader(io.StringIO(text)) if r]
+        for r in reader:
+            if r:
+                records.append(r)
+                lines.append(reader.line_num)
     except csv.Error as exc:
-        raise InputError("table", f"{path}: not valid CSV ({exc})") from None
+        raise InputError(parameter, f"{path}: not valid CSV near line {reader.line_num} "
+                         f"({exc})") from None
     if not records:
-        raise InputError("table", f"{path} is empty (no header row)")
+        raise InputError(parameter, f"{path} is empty (no header row)")
     head = [h.strip() for h in records[0]]
     if any(not h for h in head):
-        raise InputError("table", f"{path}: empty column name in the header {head}")
+        raise InputError(parameter, f"{path}: empty column name in the header {head}")
     dup = sorted({h for h in head if head.count(h) > 1})
     if dup:
-        raise InputError("table", f"{path}: duplicated column name(s) {dup}")
+        raise InputError(parameter, f"{path}: duplicated column name(s) {dup}")
     body = records[1:]
-    for i, r in enumerate(body, start=2):
+    for r, line in zip(body, lines[1:]):
         if len(r) != len(head):
-            raise InputError("table", f"{path}: row {i} has {len(r)} cells, the header has "
-                             f"{len(head)}")
-    return head, body
+            raise InputError(parameter, f"{path}: line {line} has {len(r)} cells, the header "
+                             f"has {len(head)}")
+    return head, body, lines[1:]
 
 
-def read_rows(path) -> list[dict[str, str]]:
+def read_rows(path, parameter: str = "table") -> list[dict[str, str]]:
     """Rows of a CSV file as dicts of strings (validated)."""
-    head, body = _records(path)
+    head, body, _ = _records(path, parameter)
     return [dict(zip(head, r)) for r in body]
 
 
@@ -110,7 +112,28 @@ def _column(values: list[str]):
         return np.array(values, dtype=object)
 
 
-def read_columns(path) -> dict[str, np.ndarray]:
-    """CSV -> columns; numeric columns become float arrays (empty cells NaN), others object."""
-    head, body = _records(path)
+def read_columns(path, parameter: str = "table") -> dict[str, np.ndarray]:
+    """CSV -> columns; numeric columns become float arrays (empty cells NaN), others object
+    (see :func:`non_numeric_cells` for columns that are numbers but for a few cells)."""
+    head, body, _ = _records(path, parameter)
     return {h: _column([r[i] for r in body]) for i, h in enumerate(head)}
+
+
+def is_number(text: str) -> bool:
+    try:
+        float(text)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def non_numeric_cells(column) -> list[int]:
+    """Indices of the non-empty cells of ``column`` that are not numbers, if the column holds
+    numbers too (a mostly numeric column with typos); [] for numeric or all-text columns."""
+    values = np.asarray(column)
+    if values.dtype.kind in "fiub":
+        return []
+    text = [str(v).strip() for v in values]
+    bad = [i for i, v in enumerate(text) if v and not is_number(v)]
+    numeric = sum(1 for v in text if v and is_number(v))
+    return bad if numeric and bad else []

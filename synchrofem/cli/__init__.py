@@ -1,27 +1,148 @@
 """The ``synchrofem`` command: a thin layer over the Python API.
 
 Each module in this package that defines ``register(subparsers)`` adds one subcommand; the
-subcommand's handler is stored as ``func`` on its parser and returns an exit code. Bad input
-(:class:`synchrofem.errors.InputError`, argparse errors) prints one line on stderr and exits
-with code 2, without a traceback.
+subcommand's handler is stored as ``func`` on its parser and returns an exit code.
+
+Exit codes and what reaches stderr (one line, never a traceback):
+
+* 0 — done; physically dubious input adds ``warning:`` lines (only
+  :class:`~synchrofem.errors.PhysicsWarning`; numerical warnings of numpy and other
+  libraries are not shown unless a ``-W`` option or ``PYTHONWARNINGS`` asks for them);
+* 2 — bad input: an argparse error, an :class:`~synchrofem.errors.InputError` (named by the
+  option the user typed when the parameter is one of the command's options: ``force_N`` ->
+  ``--force-N (force_N)``), or a file or folder that cannot be read or written (``OSError``);
+* 1 — the command ran but part of its work failed (``doe run`` with failed runs, a study with
+  failed analyses, gmsh could not mesh legal geometry), or an internal error (a bug;
+  ``SYNCHROFEM_TRACEBACK=1`` shows it);
+* 130 — interrupted (Ctrl-C): finished results are kept and a rerun resumes;
+* 141 — stdout was closed early (``| head``); nothing is printed.
+
+A subcommand whose module cannot be imported is replaced by one that reports why (exit 1),
+so one broken subcommand does not take the others down.
+
+Option types shared by the subcommands: :func:`number` and :func:`integer` (finite, inside a
+named range), :func:`input_file`, :func:`output_dir`, :func:`output_file` (checked before any
+work is done). Every plain ``type=float`` option is made to reject NaN and infinities.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import math
+import os
 import pkgutil
+import re
 import sys
 import warnings
 
 import synchrofem.cli as pkg
-from synchrofem.errors import InputError, PhysicsWarning
+from synchrofem.errors import InputError, PhysicsWarning, input_path
+from synchrofem.mesh.build import MeshError
+from synchrofem.store import check_writable
+
+# argparse takes "-1e4", "-inf" for options unless told they are numbers
+_NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$",
+                              re.IGNORECASE)
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self._negative_number_matcher = _NEGATIVE_NUMBER   # argparse has no public hook
+
     def error(self, message):  # one line, exit 2
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.stderr.write(f"{self.prog}: error: {' '.join(message.split())}\n")
         raise SystemExit(2)
+
+
+# ---- option types ---------------------------------------------------------------------------
+def _range_text(low, high, low_open, high_open, unit) -> str:
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    text = f"{'(' if low_open or low is None else '['}{lo}, {hi}" \
+           f"{')' if high_open or high is None else ']'}"
+    return f"{text} {unit}".rstrip()
+
+
+def number(low: float | None = None, high: float | None = None, unit: str = "",
+           low_open: bool = False, high_open: bool = False):
+    """argparse type: a finite float inside [low, high] (open ends where asked)."""
+    rng = _range_text(low, high, low_open, high_open, unit)
+    where = "" if low is None and high is None else f" in {rng}"
+
+    def convert(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number{where}, got {text!r}") \
+                from None
+        if not math.isfinite(x):
+            raise argparse.ArgumentTypeError(f"must be a finite number{where}, got {text!r}")
+        if (low is not None and (x <= low if low_open else x < low)) or \
+                (high is not None and (x >= high if high_open else x > high)):
+            raise argparse.ArgumentTypeError(f"must be in {rng}, got {text}")
+        return x
+
+    convert.__name__ = "number"
+    return convert
+
+
+def integer(low: int, high: int):
+    """argparse type: an integer in [low, high]."""
+    def convert(text: str) -> int:
+        try:
+            x = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer in [{low}, {high}], got "
+                                             f"{text!r}") from None
+        if not low <= x <= high:
+            raise argparse.ArgumentTypeError(f"must be an integer in [{low}, {high}], got {x}")
+        return x
+
+    convert.__name__ = "integer"
+    return convert
+
+
+def _checked(check):
+    def convert(text: str):
+        try:
+            return check(text)
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(exc.message) from None
+
+    convert.__name__ = check.__name__
+    return convert
+
+
+input_file = _checked(lambda text: input_path("file", text))
+input_file.__name__ = "input file"
+output_dir = _checked(lambda text: check_writable(text, "folder", folder=True))
+output_dir.__name__ = "output folder"
+output_file = _checked(lambda text: check_writable(text, "file"))
+output_file.__name__ = "output file"
+
+
+def _unavailable(sub, name: str, exc: Exception) -> None:
+    """A subcommand whose module cannot be imported: it reports why, the others still work."""
+    why = f"{type(exc).__name__}: {_one_line(exc)[:300]}"
+
+    def report(args) -> int:
+        sys.stderr.write(f"synchrofem {name}: internal error (a bug, please report it; "
+                         f"SYNCHROFEM_TRACEBACK=1 shows where): cannot load the command: {why}\n")
+        return 1
+    p = sub.add_parser(name, help=f"(unavailable: {why[:60]})")
+    p.add_argument("rest", nargs=argparse.REMAINDER)
+    p.set_defaults(func=report)
+
+
+def _parsers(parser):
+    """``parser`` and every subparser below it."""
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in dict.fromkeys(action.choices.values()):
+                yield from _parsers(sub)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -32,32 +153,105 @@ def build_parser() -> argparse.ArgumentParser:
     for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
         if info.name.startswith("_"):
             continue
-        mod = importlib.import_module(f"synchrofem.cli.{info.name}")
+        try:
+            mod = importlib.import_module(f"synchrofem.cli.{info.name}")
+        except Exception as exc:  # noqa: BLE001 - one broken subcommand must not break all
+            if isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+                raise KeyboardInterrupt from None   # Ctrl-C while importing (wrapped)
+            if os.environ.get("SYNCHROFEM_TRACEBACK"):
+                raise
+            _unavailable(sub, info.name.replace("_", "-"), exc)
+            continue
         if hasattr(mod, "register"):
             mod.register(sub)
+    finite = number()
+    for p in _parsers(parser):
+        p.set_defaults(_parser=p)          # the (sub)parser that handled the command line
+        for action in p._actions:
+            if action.type is float:       # no option of any subcommand takes NaN or inf
+                action.type = finite
     return parser
 
 
-def _format_warning(message, category, filename, lineno, line=None):
-    return f"warning: {message}\n"
+# ---- running a command ------------------------------------------------------------------------
+def _option_name(parser, parameter: str) -> str:
+    """The option of ``parser`` an API parameter name stands for, with the API name where it
+    is spelled otherwise (``force_N`` -> ``--force-N (force_N)``), else the parameter."""
+    key = parameter.strip().lstrip("-").replace("-", "_").lower()
+    for action in getattr(parser, "_actions", ()):
+        names = {action.dest.lower()} | {o.lstrip("-").replace("-", "_").lower()
+                                         for o in action.option_strings}
+        if key in names and action.dest != "help" and action.option_strings:
+            option = max(action.option_strings, key=len)
+            return option if option.lstrip("-") == parameter else f"{option} ({parameter})"
+    return parameter
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    sys.stderr.write(f"warning: {' '.join(str(message).split())}\n")
+
+
+def _one_line(text) -> str:
+    return " ".join(str(text).split())
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
-    warnings.formatwarning = _format_warning
-    warnings.simplefilter("default", PhysicsWarning)
     try:
-        return int(args.func(args) or 0)
-    except InputError as exc:
-        sys.stderr.write(f"synchrofem {args.command}: error: {exc}\n")
-        return 2
-    except KeyboardInterrupt:
-        sys.stderr.write("interrupted; finished results are kept and a rerun resumes\n")
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except SystemExit as exc:          # argparse: --help (0) or a usage error (2, one line)
+        return exc.code if isinstance(exc.code, int) else 2
+    except KeyboardInterrupt:          # Ctrl-C while the subcommands are imported
+        sys.stderr.write("synchrofem: interrupted\n")
         return 130
+    sub = args._parser
+    actions = [a for a in sub._actions if isinstance(a, argparse._SubParsersAction)]
+    if actions or not getattr(args, "func", None):   # a command that needs a sub-command
+        names = ", ".join(actions[0].choices) if actions else ""
+        sys.stderr.write(f"{sub.prog}: error: give one of: {names} ({sub.prog} --help "
+                         "describes them)\n")
+        return 2
+    prog = sub.prog
+    with warnings.catch_warnings():
+        # what the user must know first; numerical noise of numpy and other libraries last
+        # (appended: filters already installed, -W options or a test run's, keep precedence)
+        warnings.simplefilter("default", PhysicsWarning)
+        warnings.filterwarnings("ignore", append=True)
+        warnings.showwarning = _show_warning
+        try:
+            code = int(args.func(args) or 0)
+            sys.stdout.flush()
+            return code
+        except InputError as exc:
+            sys.stderr.write(f"{prog}: error: {_option_name(sub, exc.parameter)}: "
+                             f"{_one_line(exc.message)}\n")
+            return 2
+        except KeyboardInterrupt:
+            sys.stderr.write(f"{prog}: interrupted; finished results are kept and a rerun "
+                             "resumes\n")
+            return 130
+        except BrokenPipeError:        # stdout closed early (| head): nothing left to say
+            try:
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            except (OSError, ValueError, AttributeError):
+                pass
+            return 141
+        except MeshError as exc:       # legal input the mesher could not mesh
+            sys.stderr.write(f"{prog}: error: meshing failed: {_one_line(exc)}\n")
+            return 1
+        except OSError as exc:         # a path that cannot be read or written
+            where = exc.filename if exc.filename is not None else ""
+            what = exc.strerror or type(exc).__name__
+            sys.stderr.write(f"{prog}: error: {_one_line(f'{where}: {what}' if where else what)}"
+                             "\n")
+            return 2
+        except Exception as exc:  # noqa: BLE001 - a bug: one line, the traceback on request
+            if os.environ.get("SYNCHROFEM_TRACEBACK"):
+                raise
+            sys.stderr.write(f"{prog}: internal error (a bug, please report it; "
+                             f"SYNCHROFEM_TRACEBACK=1 shows where): {type(exc).__name__}: "
+                             f"{_one_line(exc)[:300]}\n")
+            return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from synchrofem import catalog
-from synchrofem.identify import identify_cone_angle
+from synchrofem.identify import DRAG_VARIANTS, identify_cone_angle
 from synchrofem.store import to_json
 
 
 def _catalog(args) -> int:
 
-    if not args.synchronizer:
+    if args.synchronizer is None:
         print("\n".join(catalog.names()))
         return 0
     syn = catalog.load(args.synchronizer)
@@ -30,13 +30,16 @@ def _assumptions(args) -> int:
 
 def _identify(args) -> int:
 
-    fit = identify_cone_angle(drag_acts=args.drag_acts)
+    drag = "assist" if args.drag_acts else args.drag
+    fit = identify_cone_angle(drag)
     if args.json:
         print(to_json(fit.summary()))
         return 0
     s = fit.summary()
+    how = {"none": "not acting on the slip", "assist": "acting on the slip as on the rig "
+           "(assisting)", "oppose": "acting on the slip with the opposite sign (opposing)"}
     print(f"cone half-angle = {s['half_angle_deg']:.3f} deg (+- {s['std_error_deg']:.3f}, 1 s.e.),"
-          f" drag {'acting' if args.drag_acts else 'not acting'} on the slip")
+          f" drag {how.get(drag, drag)}")
     print(f"relative error of t_s over the 45 runs of Table 4.2: median "
           f"{100 * s['median_abs_error']:.1f} %, worst {100 * s['worst_abs_error']:.1f} %")
     for std, e in s["outliers"]:
@@ -56,7 +59,10 @@ def register(sub) -> None:
 
     i = sub.add_parser("identify-cone-angle",
                        help="least-squares cone half-angle from Table 4.2 (SC-74)")
+    i.add_argument("--drag", default="none", choices=sorted(DRAG_VARIANTS),
+                   help="each run's drag torque on the slip: none (default; what the data "
+                        "support), assist (as on the rig) or oppose")
     i.add_argument("--drag-acts", action="store_true",
-                   help="apply each run's drag torque to the slip (the data do not support it)")
+                   help="same as --drag assist (the data do not support it)")
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=_identify)

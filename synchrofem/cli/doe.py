@@ -1,51 +1,123 @@
-"""``synchrofem doe design|run|analyze``: design tables, simulator sweeps, ANOVA."""
+"""``synchrofem doe design|run|analyze|optimize``: design tables, simulator sweeps, ANOVA,
+desirability.
+
+Every numeric option has a plausible range (named in its error); a design given to ``run`` is
+validated row by row against the model's operating-condition bounds before anything runs
+(an error names the column and the design row), and a run that fails anyway is reported on
+stderr (a ``warning:`` line, exit code 1; all runs failed: an error line, exit code 1).
+"""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from synchrofem.doe.analysis import analyze
+from synchrofem import catalog
+from synchrofem.cli import integer, number, output_dir, output_file
+from synchrofem.conditions import FACTOR_KEYWORDS, keywords_from_factors, resolve
+from synchrofem.doe.analysis import MAX_CENTER_REPLICATES, analyze
 from synchrofem.doe.coding import factors_from_catalog
-from synchrofem.doe.designs import ccd_design, thesis_alpha
+from synchrofem.doe.designs import (
+    MAX_ALPHA,
+    MAX_CENTER_POINTS,
+    MAX_SEED,
+    ccd_alpha,
+    ccd_design,
+    thesis_alpha,
+)
 from synchrofem.doe.desirability import optimize_desirability, parse_goal
 from synchrofem.doe.report import anova_markdown, stats_markdown, write_report
-from synchrofem.doe.runner import results_table, run_design
-from synchrofem.doe.table import read_table, write_table
-from synchrofem.errors import InputError
+from synchrofem.doe.runner import MAX_WORKERS, results_table, run_design
+from synchrofem.doe.table import read_table, require_numbers, write_table
+from synchrofem.errors import InputError, require_finite, warn
 from synchrofem.store import to_json
 from synchrofem.synctime import AnalyticModel
+
+RESPONSES = ("Ts_s", "Cp_MPa", "ALLFD_J")      # what the analytic model returns
+BOOKKEEPING = ("std", "run", "error")
+MAX_STARTS = 100
+IMPORTANCE = (1.0, 5.0)       # Design-Expert's + to +++++
+WEIGHT = (0.1, 10.0)          # Design-Expert's range of desirability weights
+SEED = integer(0, MAX_SEED)
+
+
+def _design_alpha(text: str):
+    """``--alpha``: practical | rotatable | face | a number in (0, MAX_ALPHA]."""
+    if text in ("practical", "rotatable", "face"):
+        return text
+    try:
+        return ccd_alpha(1, text)
+    except InputError as exc:
+        raise InputError("alpha", exc.message) from None
 
 
 def _design(args) -> int:
 
     facs = factors_from_catalog(args.study, sensitivity=args.sensitivity)
-    alpha = thesis_alpha(facs) if args.alpha == "practical" else args.alpha
-    d = ccd_design(facs, alpha=alpha, n_center=args.center, seed=args.seed,
+    alpha = _design_alpha(args.alpha)
+    alpha = thesis_alpha(facs) if alpha == "practical" else alpha
+    d = ccd_design(facs, alpha=alpha, n_center=args.n_center, seed=args.seed,
                    fraction=None if args.full else "half", clip_axial=not args.no_clip)
     d.to_csv(args.out)
     print(f"{args.out}: {len(d)} runs, factors {[f.name for f in d.factors]}")
     return 0
 
 
+def _analytic_check(sim: AnalyticModel):
+    """Row check of ``doe run`` for the analytic model: the same mapping and bounds the model
+    applies (:func:`synchrofem.conditions.resolve`), errors named by the design's column."""
+    column = {v: k for k, v in FACTOR_KEYWORDS.items()}
+
+    def check(row: dict) -> None:
+        try:
+            kw = keywords_from_factors(row, sim.angle_levels)
+            resolve(sim.synchronizer, warn_self_locking=False, **kw)
+        except InputError as exc:
+            col = column.get(exc.parameter, exc.parameter)
+            raise InputError("design", f"column {col!r}: {exc.message}") from None
+        except (TypeError, ValueError) as exc:
+            raise InputError("design", f"not a number: {exc}") from None
+    return check
+
+
 def _run(args) -> int:
 
     if args.model != "analytic":
         raise InputError("model", f"only 'analytic' is available today, got {args.model!r}")
-    tab = read_table(args.design)
-    names = list(tab)
-    n = len(tab[names[0]]) if names else 0
-    rows = [{k: (tab[k][i].item() if hasattr(tab[k][i], "item") else tab[k][i]) for k in names
-             if k not in ("error", "Ts_s", "Cp_MPa", "ALLFD_J")} for i in range(n)]
+    tab = read_table(args.design, parameter="design")
+    names = [k for k in tab if k not in RESPONSES + BOOKKEEPING]
+    n = len(tab[next(iter(tab))])
+    if n == 0:
+        raise InputError("design", f"{args.design} has a header but no runs")
+    known = set(FACTOR_KEYWORDS) | {"alpha"}
+    unknown = [k for k in names if k not in known]
+    if unknown:
+        raise InputError("design", f"column(s) {unknown} are not factors of the "
+                         f"{args.model} model; known: {sorted(known)} (and {list(BOOKKEEPING)}"
+                         f", responses {list(RESPONSES)})")
+    if not names:
+        raise InputError("design", f"{args.design} has no factor column; known: "
+                         f"{sorted(known)}")
+    require_numbers(tab, [k for k in names if k != "alpha"], "design")
+    keep = [k for k in tab if k in names or k in ("std", "run")]
+    rows = [{k: (tab[k][i].item() if hasattr(tab[k][i], "item") else tab[k][i]) for k in keep}
+            for i in range(n)]
     sim = AnalyticModel(args.study)
     store = Path(args.store) if args.store else Path(args.out).with_suffix(".store")
     res = run_design(rows, sim, store, engine=args.engine, workers=args.workers,
                      scheduler=args.scheduler, progress=not args.quiet,
-                     retry_failed=args.retry_failed)
-    write_table(args.out, results_table(rows, res, ["Ts_s", "Cp_MPa", "ALLFD_J"]))
-    failed = sum(1 for r in res if r.error)
+                     retry_failed=args.retry_failed, check=_analytic_check(sim))
+    write_table(args.out, results_table(rows, res, list(RESPONSES)))
+    failed = [r for r in res if r.error]
     print(f"{args.out}: {len(res)} runs ({sum(r.cached for r in res)} from the store "
-          f"{store}), {failed} failed")
+          f"{store}), {len(failed)} failed")
+    if failed and len(failed) == len(res):
+        sys.stderr.write(f"{args._parser.prog}: error: all {len(res)} runs failed; the first: "
+                         f"{' '.join(failed[0].error.split())}\n")
+        return 1
+    if failed:
+        warn(f"{len(failed)} of {len(res)} runs failed (their error is in the 'error' column "
+             f"of {args.out}; --retry-failed recomputes them); the first: {failed[0].error}")
     return 1 if failed else 0
 
 
@@ -104,8 +176,11 @@ def _analyze(args) -> int:
     return 0
 
 
-def _keyed(items, what: str, n_max: int = 1) -> dict[str, list[float]]:
+def _keyed(items, what: str, bounds: tuple[float, float], n_max: int = 1
+           ) -> dict[str, list[float]]:
+    """``RESPONSE=NUMBER[:NUMBER]`` items -> {response: numbers}, each in ``bounds``."""
     out = {}
+    lo, hi = bounds
     for item in items or ():
         k, _, v = item.partition("=")
         try:
@@ -115,6 +190,10 @@ def _keyed(items, what: str, n_max: int = 1) -> dict[str, list[float]]:
         if not k.strip() or not (1 <= len(vals) <= n_max):
             raise InputError(what, f"expected RESPONSE=NUMBER{'[:NUMBER]' if n_max > 1 else ''}"
                              f", got {item!r}")
+        if not all(lo <= x <= hi for x in vals):       # also NaN
+            raise InputError(what, f"{k.strip()}: must be in [{lo:g}, {hi:g}], got {v}")
+        if k.strip() in out:
+            raise InputError(what, f"two values for {k.strip()!r}")
         out[k.strip()] = vals
     return out
 
@@ -123,22 +202,27 @@ def _optimize(args) -> int:
 
     if not args.goal:
         raise InputError("goal", "give at least one --goal RESPONSE=min|max|target:T|range:L:U")
+    imp = _keyed(args.importance, "importance", IMPORTANCE)
+    wts = _keyed(args.weight, "weight", WEIGHT, n_max=2)
+    responses = [spec.split("=", 1)[0].strip() for spec in args.goal]
+    for what, given in (("importance", imp), ("weight", wts)):
+        unknown = sorted(set(given) - set(responses))
+        if unknown:
+            raise InputError(what, f"no --goal for response(s) {unknown}")
     tab = read_table(args.table)
-    imp = _keyed(args.importance, "importance")
-    wts = _keyed(args.weight, "weight", n_max=2)
     goals, analyses = [], {}
-    for spec in args.goal:
-        resp = spec.split("=", 1)[0].strip()
+    for spec, resp in zip(args.goal, responses):
         if resp in analyses:
             raise InputError("goal", f"two goals for {resp!r}")
+        if resp not in tab:
+            raise InputError("goal", f"{spec!r}: no column {resp!r} in the table; it has "
+                             f"{list(tab)}")
         analyses[resp] = _analysis(args, tab, resp)
         w = wts.get(resp, [1.0])
-        goals.append(parse_goal(spec, observed=analyses[resp].data.y,
-                                importance=imp.get(resp, [3.0])[0], weight=w[0],
-                                weight_high=w[-1]))
-    unknown = sorted((set(imp) | set(wts)) - set(analyses))
-    if unknown:
-        raise InputError("importance", f"no --goal for response(s) {unknown}")
+        g = parse_goal(spec, observed=analyses[resp].data.y,
+                       importance=imp.get(resp, [3.0])[0], weight=w[0], weight_high=w[-1])
+        require_finite("goal", [g.low, g.high, 0.0 if g.target is None else g.target])
+        goals.append(g)
     fixed = {}
     for item in args.fix or ():
         k, _, v = item.partition("=")
@@ -166,46 +250,55 @@ def _optimize(args) -> int:
 def _analysis_options(a) -> None:
     a.add_argument("table", help="CSV with factor and response columns")
     a.add_argument("--factors", required=True, help="comma-separated factor columns")
-    a.add_argument("--center-replicates", type=int, default=None, metavar="N",
-                   help="count the centre-point row as N identical runs in total")
+    a.add_argument("--center-replicates", type=integer(1, MAX_CENTER_REPLICATES), default=None,
+                   metavar="N", help="count the centre-point row as N identical runs in total "
+                   f"(1-{MAX_CENTER_REPLICATES})")
     a.add_argument("--categorical", default=None, help="comma-separated categorical columns")
-    a.add_argument("--study", default=None,
+    a.add_argument("--study", default=None, choices=catalog.names(),
                    help="take the -1/+1 coding from this synchronizer's catalog factors")
-    a.add_argument("--alpha", type=float, default=0.05, help="significance level")
+    a.add_argument("--alpha", type=number(0.0, 1.0, "", True, True), default=0.05,
+                   help="significance level, in (0, 1) (default 0.05)")
     a.add_argument("--json", action="store_true", help="one JSON object on stdout")
 
 
 def register(sub) -> None:
     p = sub.add_parser("doe", help="design of experiments, response surfaces, ANOVA")
     s = p.add_subparsers(dest="doe_command", metavar="ACTION")
-    p.set_defaults(func=lambda a: (p.print_help(sys.stderr), 2)[1])
 
     d = s.add_parser("design", help="the thesis's central composite design as CSV")
-    d.add_argument("--study", default="SC-74", help="synchronizer of the catalog (SC-74 ...)")
+    d.add_argument("--study", default="SC-74", choices=catalog.names(),
+                   help="synchronizer of the catalog (SC-74 ...)")
     d.add_argument("--sensitivity", action="store_true",
                    help="the cone-angle DOE of Table 3.10 (5 factors x 3 angle levels)")
-    d.add_argument("--seed", type=int, default=None, help="seed of the randomized run order")
+    d.add_argument("--seed", type=SEED, default=None,
+                   help=f"seed of the randomized run order, 0-{MAX_SEED}")
     d.add_argument("--alpha", default="practical",
                    help="axial distance: practical (k^(1/4), k counting the categorical factor as "
-                        "the thesis did)|rotatable|face|NUMBER (default practical)")
-    d.add_argument("--center", type=int, default=1, help="centre points (default 1)")
+                        f"the thesis did)|rotatable|face|NUMBER in (0, {MAX_ALPHA:g}] "
+                        "(default practical)")
+    d.add_argument("--center", dest="n_center", type=integer(0, MAX_CENTER_POINTS), default=1,
+                   help=f"centre points, 0-{MAX_CENTER_POINTS} (default 1)")
     d.add_argument("--full", action="store_true", help="full instead of half factorial")
     d.add_argument("--no-clip", action="store_true", help="do not clip axial points to bounds")
-    d.add_argument("--out", required=True, help="output CSV")
+    d.add_argument("--out", required=True, type=output_file, help="output CSV")
     d.set_defaults(func=_design)
 
     r = s.add_parser("run", help="evaluate a simulator over a design CSV (resumable)")
     r.add_argument("design", help="design CSV (from `doe design`)")
-    r.add_argument("--model", default="analytic", help="simulator (analytic)")
-    r.add_argument("--study", default="SC-74", help="synchronizer for the model")
+    r.add_argument("--model", default="analytic", choices=["analytic"], help="simulator")
+    r.add_argument("--study", default="SC-74", choices=catalog.names(),
+                   help="synchronizer for the model")
     r.add_argument("--engine", default="processes", choices=["serial", "processes", "dask"])
     r.add_argument("--scheduler", default=None, help="dask scheduler tcp://HOST:PORT")
-    r.add_argument("--workers", type=int, default=None, help="parallel workers")
-    r.add_argument("--store", default=None, help="result store folder (default OUT.store/)")
+    r.add_argument("--workers", type=integer(1, MAX_WORKERS), default=None,
+                   help=f"parallel workers, 1-{MAX_WORKERS}")
+    r.add_argument("--store", default=None, type=output_dir,
+                   help="result store folder (default OUT.store/)")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.add_argument("--retry-failed", action="store_true",
                    help="recompute runs stored as failed (default: keep their recorded error)")
-    r.add_argument("--out", required=True, help="output CSV (design + responses)")
+    r.add_argument("--out", required=True, type=output_file,
+                   help="output CSV (design + responses)")
     r.set_defaults(func=_run)
 
     a = s.add_parser("analyze", help="response-surface ANOVA of one response")
@@ -215,7 +308,7 @@ def register(sub) -> None:
                    help="none|boxcox|ln|sqrt|inverse|inverse-sqrt|LAMBDA (default none)")
     a.add_argument("--model", default="auto",
                    help="auto|linear|2fi|quadratic|cubic|reduced-2fi|reduced-quadratic")
-    a.add_argument("--report", default=None, metavar="DIR",
+    a.add_argument("--report", default=None, metavar="DIR", type=output_dir,
                    help="write Markdown/CSV tables and every plot into DIR")
     a.set_defaults(func=_analyze)
 
@@ -225,16 +318,18 @@ def register(sub) -> None:
                    help="RESP=min|max[:L:U], RESP=target:T[:L:U] or RESP=range:L:U "
                         "(limits default to the observed range); repeat per response")
     o.add_argument("--importance", action="append", metavar="RESP=R",
-                   help="importance r of a goal (default 3, Design-Expert's +++)")
+                   help=f"importance r of a goal, {IMPORTANCE[0]:g}-{IMPORTANCE[1]:g} "
+                        "(default 3, Design-Expert's +++)")
     o.add_argument("--weight", action="append", metavar="RESP=W[:W2]",
-                   help="desirability weight (target: below:above; default 1)")
+                   help=f"desirability weight, {WEIGHT[0]:g}-{WEIGHT[1]:g} (target: "
+                        "below:above; default 1)")
     o.add_argument("--transform", default="boxcox",
                    help="none|boxcox|ln|...|LAMBDA, or RESP=T,RESP=T (default boxcox)")
     o.add_argument("--model", default="auto",
                    help="auto|linear|2fi|quadratic|..., or RESP=M,RESP=M (default auto)")
     o.add_argument("--fix", action="append", metavar="FACTOR=LEVEL",
                    help="hold a categorical factor at a level (default: search every level)")
-    o.add_argument("--starts", type=int, default=6,
-                   help="local searches per categorical level (default 6)")
-    o.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    o.add_argument("--starts", type=integer(1, MAX_STARTS), default=6,
+                   help=f"local searches per categorical level, 1-{MAX_STARTS} (default 6)")
+    o.add_argument("--seed", type=SEED, default=0, help="seed of the random starts")
     o.set_defaults(func=_optimize)

@@ -7,10 +7,11 @@ from __future__ import annotations
 
 import json
 import sys
-import tomllib
 from pathlib import Path
 
 from synchrofem import catalog
+from synchrofem.cli import input_file, number, output_dir
+from synchrofem.errors import InputError
 from synchrofem.mesh import assembly_mesh, part_mesh
 from synchrofem.mesh.build import MeshError
 from synchrofem.mesh.calibrate import UNKNOWNS, calibrate, with_values
@@ -18,12 +19,18 @@ from synchrofem.mesh.io import write_outputs
 from synchrofem.mesh.render import render
 from synchrofem.mesh.report import write_report
 from synchrofem.progress import Progress
+from synchrofem.studies import load_config
+from synchrofem.studies.schemas import ELEMENT_SIZE_MM
+
+SIZE_MM = number(*ELEMENT_SIZE_MM, "mm")   # the range of synchrofem.mesh.build.check_size
+SHAFTS = sorted(catalog.load(catalog.names()[0]).shafts)   # Table 3.6 (one table for all)
 
 
 def _add_common(p):
     p.add_argument("--synchronizer", required=True, choices=catalog.names())
     p.add_argument("--detail", default="axisym", choices=("axisym", "full"))
-    p.add_argument("--size-mm", type=float, default=None, help="global element size (mm)")
+    p.add_argument("--size-mm", type=SIZE_MM, default=None,
+                   help=f"global element size, {ELEMENT_SIZE_MM[0]:g}-{ELEMENT_SIZE_MM[1]:g} mm")
 
 
 def register(sub):
@@ -34,23 +41,23 @@ def register(sub):
                    help="sleeve|hub|detent1..|ring1..|clutch_body|input_shaft|output_shaft")
     g.add_argument("--assembly", choices=("neutral", "engaged"))
     p.add_argument("--backlash", default="nom", choices=("min", "nom", "max"))
-    p.add_argument("--shafts", default=None,
-                   help="assembly: add the Table 3.6 shafts (e.g. Lmax-Dmin) as beam lines")
-    p.add_argument("--out", required=True, type=Path)
+    p.add_argument("--shafts", default=None, choices=SHAFTS,
+                   help="assembly: add the Table 3.6 shafts as beam lines")
+    p.add_argument("--out", required=True, type=output_dir)
     p.add_argument("--render", action="store_true", help="also write mesh.png")
     p.add_argument("--json", action="store_true", help="print paths, counts and quality as JSON")
     p.set_defaults(func=run_mesh)
 
     d = sub.add_parser("mesh-defaults", help="build the default meshes into meshes/ (make meshes)")
     d.add_argument("--full", action="store_true", help="also the full-detail assemblies (slow)")
-    d.add_argument("--study", type=Path, action="append", default=None,
+    d.add_argument("--study", type=input_file, action="append", default=None,
                    help="also the meshes this modal study TOML uses (default: studies/modal.toml "
                         "when it exists; repeatable)")
     d.set_defaults(func=run_defaults)
 
     r = sub.add_parser("mesh-report",
                        help="mass properties vs Table 3.3 (CSV, Markdown) and renders")
-    r.add_argument("--out", type=Path, default=Path("results/geometry"))
+    r.add_argument("--out", type=output_dir, default="results/geometry")
     r.add_argument("--detail", default="axisym", choices=("axisym", "full"))
     r.add_argument("--no-render", action="store_true")
     r.set_defaults(func=run_report)
@@ -64,7 +71,7 @@ def register(sub):
 
 def _mesh(args):
     size = None if args.size_mm is None else args.size_mm * 1e-3
-    if args.part:
+    if args.part is not None:
         return part_mesh(args.synchronizer, args.part, args.detail, size, backlash=args.backlash)
     return assembly_mesh(args.synchronizer, args.assembly, args.backlash, args.detail, size,
                          shafts=args.shafts)
@@ -72,6 +79,8 @@ def _mesh(args):
 
 def run_mesh(args) -> int:
     syn = catalog.load(args.synchronizer)
+    if args.shafts and not args.assembly:
+        raise InputError("shafts", "shafts need an assembly (--assembly neutral|engaged)")
     res = _mesh(args)
     paths = write_outputs(res, syn, args.out)
     if args.render:
@@ -107,7 +116,10 @@ def default_jobs(full: bool = False) -> list[dict]:
 def study_jobs(path: Path) -> list[dict]:
     """The meshes a modal study TOML uses: every Table 3.3 part at each convergence size and
     the assemblies (neutral/engaged) at the study's assembly size (axisym)."""
-    cfg = tomllib.loads(path.read_text())
+    cfg = load_config(path)
+    if cfg["kind"] != "modal":
+        raise InputError("study", f"{path}: a modal study is needed (kind = \"modal\"), got "
+                         f"kind {cfg['kind']!r}")
     jobs = []
     for name in cfg.get("synchronizers", []):
         syn = catalog.load(name)

@@ -14,19 +14,25 @@ from pathlib import Path
 
 from synchrofem import assembly
 from synchrofem.catalog import material
-from synchrofem.errors import InputError, require_positive
+from synchrofem.cli import input_file, integer, number, output_dir
+from synchrofem.cli.mesh import SHAFTS
+from synchrofem.errors import InputError
 from synchrofem.fe.modal import solve_modal, write_mode_vtu
 from synchrofem.fe.singular import check_mechanism
 from synchrofem.fe.solid import load_mesh, solid_model
 from synchrofem.fe.system import free_system
 from synchrofem.mesh.sizes import describe
 from synchrofem.store import atomic_write_json, to_json
+from synchrofem.studies.schemas import ELEMENT_SIZE_MM, MAX_MODES
+
+MAX_BAND_HZ = 1.0e6     # upper end of --band-hz: far above any structural mode of a gearbox
+SIZE_MM = number(*ELEMENT_SIZE_MM, "mm")
 
 
 def _mesh_case(args):
 
-    mesh, file_materials = load_mesh(args.mesh)
     default = material(args.material) if args.material else None
+    mesh, file_materials = load_mesh(args.mesh)
     if default is None and not file_materials:
         raise InputError("material", "the mesh names no material; give --material "
                          "(steel, carbon, molybdenum, sintered brass)")
@@ -45,28 +51,30 @@ def _synchronizer_case(args):
 
 def _run(args) -> int:
 
-    require_positive("modes", args.modes)
-    if args.size_mm is not None:
-        require_positive("size-mm", args.size_mm, "mm")
+    kw = {}
+    if args.band_hz is not None:
+        lo, hi = args.band_hz
+        if not lo < hi:
+            raise InputError("band-hz", f"needs LOW < HIGH (Hz), got {lo:g} {hi:g}")
+        kw["band_hz"] = (lo, hi)
     if args.mesh:
         if args.synchronizer or args.part or args.assembly:
             raise InputError("mesh", "give either --mesh or --synchronizer, not both")
         if args.shafts:
             raise InputError("shafts", "shafts need --synchronizer with --assembly")
+        if args.size_mm is not None:
+            raise InputError("size-mm", "is for --synchronizer cases; --mesh is used as it is")
         mesh, solid, system, allowed, groups = _mesh_case(args)
     else:
+        if args.material:
+            raise InputError("material", "is for --mesh; the parts of --synchronizer have "
+                             "their catalog materials")
         if not args.synchronizer or bool(args.part) == bool(args.assembly):
             raise InputError("synchronizer", "give --synchronizer with exactly one of --part or "
                              "--assembly (or --mesh FILE)")
         if args.shafts and not args.assembly:
             raise InputError("shafts", "shafts need an assembly (--assembly neutral|engaged)")
         mesh, solid, system, allowed, groups = _synchronizer_case(args)
-    kw = {}
-    if args.band_hz is not None:
-        lo, hi = args.band_hz
-        if not 0 <= lo < hi:
-            raise InputError("band-hz", f"needs 0 <= LOW < HIGH Hz, got {lo:g} {hi:g}")
-        kw["band_hz"] = (lo, hi)
     result = solve_modal(system, allowed + args.modes, backend=args.backend, **kw)
     # rigid modes are only all found when the band starts at 0 Hz
     free = (check_mechanism(system, result, allowed, groups)
@@ -99,19 +107,22 @@ def register(sub) -> None:
     p.add_argument("--synchronizer", help="SC-74, DC-170 or TC-100")
     p.add_argument("--part", help="part key (sleeve, hub, detent, ring1, ..., clutch_body)")
     p.add_argument("--assembly", choices=["neutral", "engaged"])
-    p.add_argument("--shafts", help="shaft configuration of Table 3.6 (e.g. Lmax-Dmin)")
-    p.add_argument("--mesh", help="mesh file .msh/.vtu/.inp with linear or quadratic tets")
+    p.add_argument("--shafts", choices=SHAFTS, help="shaft configuration of Table 3.6")
+    p.add_argument("--mesh", type=input_file,
+                   help="mesh file .msh/.vtu/.inp with linear or quadratic tets")
     p.add_argument("--material", help="material for every part of --mesh (e.g. steel)")
-    p.add_argument("--modes", type=int, default=10,
-                   help="flexible modes beyond the rigid modes the case must have (default 10)")
-    p.add_argument("--band-hz", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
+    p.add_argument("--modes", type=integer(1, MAX_MODES), default=10,
+                   help=f"flexible modes beyond the rigid modes the case must have, 1-"
+                        f"{MAX_MODES} (default 10)")
+    p.add_argument("--band-hz", type=number(0.0, MAX_BAND_HZ, "Hz"), nargs=2,
+                   metavar=("LOW", "HIGH"), default=None,
                    help="all modes with LOW <= f <= HIGH Hz instead of the lowest --modes")
-    p.add_argument("--size-mm", type=float, default=None,
+    p.add_argument("--size-mm", type=SIZE_MM, default=None,
                    help=f"element size, mm (default: parts {describe('part')}; assemblies "
                         f"{describe('assembly')})")
     p.add_argument("--coupling", default="rigid", choices=["rigid", "distributing"],
                    help="shaft-to-bore coupling: RBE2 (rigid) or RBE3 (distributing)")
     p.add_argument("--backend", default="auto", choices=["auto", "pardiso", "superlu"])
-    p.add_argument("--out", help="folder for modal.json, modes.npz, modes.vtu")
+    p.add_argument("--out", type=output_dir, help="folder for modal.json, modes.npz, modes.vtu")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_run)

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from synchrofem.cli import output_dir
 from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
+from synchrofem.errors import warn
 from synchrofem.shift import from_catalog, simulate
 from synchrofem.shift.plot import save_figure
 from synchrofem.store import atomic_write_json, atomic_write_text, to_json
@@ -13,6 +15,11 @@ from synchrofem.store import atomic_write_json, atomic_write_text, to_json
 def _run(args) -> int:
     p = from_catalog(args.synchronizer, **condition_kwargs(args), stribeck=args.stribeck)
     r = simulate(p)
+    if r.status == "t_max":   # the solver warns of blocking_lost itself, not of this
+        warn(f"shift model: the slip did not reach zero within t_max = {p.t_max_s:g} s, "
+             f"synchronization never completes (drag_Nm = {p.drag_Nm:g} N*m: a negative drag "
+             "drives the output side against synchronization; or too little cone torque); "
+             "sync_time_s is nan")
     out = Path(args.out)
     stem = f"shift_{args.synchronizer}"
     csv_path = atomic_write_text(out / f"{stem}.csv", r.to_csv())
@@ -38,7 +45,8 @@ def register(sub) -> None:
 
     p = sub.add_parser("shift", help="five-phase multibody shift model (CSV + PNG + summary)")
     add_condition_options(p)
-    p.add_argument("--out", required=True, help="output folder for CSV, PNG and JSON")
+    p.add_argument("--out", required=True, type=output_dir,
+                   help="output folder for CSV, PNG and JSON")
     p.add_argument("--stribeck", action="store_true",
                    help="Stribeck-type cone friction (eqs 3.45-3.46) instead of Coulomb")
     p.set_defaults(func=_run)

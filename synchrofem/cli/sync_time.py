@@ -1,12 +1,21 @@
-"""``synchrofem sync-time``: the analytical synchronization-time model (eqs 3.1-3.25)."""
+"""``synchrofem sync-time``: the analytical synchronization-time model (eqs 3.1-3.25).
+
+The operating-condition options (shared with ``synchrofem shift``) are validated by
+:func:`synchrofem.conditions.resolve` (its plausibility bounds, named by the option in the
+error); only ``--alpha-deg``, given in degrees, is checked here, against the same bounds.
+"""
 
 from __future__ import annotations
 
 import math
 
-from synchrofem.conditions import DRAG_SIDES
+from synchrofem.cli import number
+from synchrofem.conditions import BOUNDS, DRAG_SIDES
 from synchrofem.store import to_json
 from synchrofem.synctime import evaluate
+
+_LO, _HI, _, _LO_OPEN, _HI_OPEN = BOUNDS["half_angle_rad"]
+ALPHA_DEG = number(math.degrees(_LO), math.degrees(_HI), "deg", _LO_OPEN, _HI_OPEN)
 
 
 def _run(args) -> int:
@@ -62,6 +71,6 @@ def register(sub) -> None:
     add_condition_options(p)
     p.add_argument("--initial-force-N", dest="initial_force_N", type=float,
                    help="fork force at t = 0, N (default: catalog, 0)")
-    p.add_argument("--alpha-deg", dest="alpha_deg", type=float,
+    p.add_argument("--alpha-deg", dest="alpha_deg", type=ALPHA_DEG,
                    help="cone half-angle, deg (default: catalog)")
     p.set_defaults(func=_run)

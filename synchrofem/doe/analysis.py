@@ -20,10 +20,12 @@ from synchrofem.doe.dataset import DataSet, make_dataset
 from synchrofem.doe.fitsummary import fit_summary
 from synchrofem.doe.ols import OLSFit
 from synchrofem.doe.selection import backward_eliminate
+from synchrofem.doe.table import require_numbers
 from synchrofem.doe.terms import ORDERS, effect_coding, polynomial_terms, term_columns
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, require_int, require_range
 
 MODELS = ("auto", "linear", "2fi", "quadratic", "cubic", "reduced-quadratic", "reduced-2fi")
+MAX_CENTER_REPLICATES = 100   # a centre row counted as more runs than this is not a design
 
 
 @dataclass(frozen=True)
@@ -230,6 +232,32 @@ def _terms_for(data: DataSet, model: str, yt, alpha: float):
     return polynomial_terms(len(data.factors), model, cats), []
 
 
+def _dataset(table, factors, response, categorical, specs, center_replicates, alpha) -> DataSet:
+    """Validate the analysis inputs (InputError naming the option, column and row) and code
+    the data."""
+    require_range("alpha", alpha, 0.0, 1.0, low_open=True, high_open=True)
+    if center_replicates is not None:
+        require_int("center_replicates", center_replicates, 1, MAX_CENTER_REPLICATES)
+    factors = list(factors)
+    categorical = list(categorical or ())
+    unknown = [c for c in categorical if c not in factors]
+    if unknown:
+        raise InputError("categorical", f"{unknown} are not among the factors {factors}")
+    if not isinstance(response, str) or not response.strip():
+        raise InputError("response", f"needs a column name, got {response!r}")
+    spec_cat = {f.name for f in (specs or ()) if f.categorical}
+    present = [n for n in factors + [response] if n in table]
+    require_numbers(table, [n for n in present if n not in categorical and n not in spec_cat],
+                    "table")
+    data = make_dataset(table, factors, response, categorical=categorical, specs=specs,
+                        center_replicates=center_replicates)
+    y = data.y
+    if np.ptp(y) == 0:
+        raise InputError("response", f"column {response!r} is constant ({len(y)} runs, all "
+                         f"{y[0]:g}): there is no variation to analyze")
+    return data
+
+
 def analyze(table: dict, factors, response: str, transform="none", model: str = "auto",
             center_replicates: int | None = None, categorical=(), specs=None,
             alpha: float = 0.05) -> Analysis:
@@ -241,8 +269,7 @@ def analyze(table: dict, factors, response: str, transform="none", model: str = 
     the transformed response) | linear | 2fi | quadratic | cubic | reduced-2fi |
     reduced-quadratic (backward elimination keeping hierarchy, alpha_out = ``alpha``).
     """
-    data = make_dataset(table, factors, response, categorical=categorical, specs=specs,
-                        center_replicates=center_replicates)
+    data = _dataset(table, factors, response, categorical, specs, center_replicates, alpha)
     tr = parse_transform(transform)
     notes = []
     if tr == "boxcox":

@@ -23,6 +23,7 @@ from scipy import optimize, stats
 from synchrofem.errors import InputError
 
 STANDARD_LAMBDAS = (-3.0, -2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0)
+LAMBDA_RANGE = (-3.0, 3.0)    # a given power: the range the Box-Cox search covers
 _NAMES = {-1.0: "inverse", -0.5: "inverse sqrt", 0.0: "ln", 0.5: "sqrt", 1.0: "none"}
 
 
@@ -74,10 +75,15 @@ def parse_transform(text) -> Transform | str:
     if t in named:
         return Transform(named[t])
     try:
-        return Transform(float(t))
+        lam = float(t)
     except ValueError:
         raise InputError("transform", f"must be none|boxcox|ln|sqrt|inverse|inverse-sqrt or a "
                          f"number (lambda), got {text!r}") from None
+    lo, hi = LAMBDA_RANGE
+    if not lo <= lam <= hi:   # also NaN
+        raise InputError("transform", f"a power lambda must be a finite number in [{lo:g}, "
+                         f"{hi:g}], got {text!r}")
+    return Transform(lam)
 
 
 def scaled_boxcox(y: np.ndarray, lam: float, gm: float) -> np.ndarray:

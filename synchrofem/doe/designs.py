@@ -15,7 +15,11 @@ import numpy as np
 
 from synchrofem.doe.coding import Factor, code, decode, factors_from_catalog
 from synchrofem.doe.table import write_table
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, require_int
+
+MAX_ALPHA = 10.0          # axial distance (coded); rotatable designs of <= 12 factors need <= 8
+MAX_CENTER_POINTS = 100
+MAX_SEED = 2**32 - 1      # seeds of the randomized run order
 
 
 # ---- coded arrays -----------------------------------------------------------------------------
@@ -68,14 +72,19 @@ def half_fraction_generators(k: int) -> str:
 def ccd_alpha(k: int, kind="practical", n_factorial: int | None = None) -> float:
     """Axial distance: ``practical`` = k^(1/4) (6 factors: 1.565, the thesis's value),
     ``rotatable`` = n_factorial^(1/4), ``face`` = 1, or a positive number."""
+    value = None
     if isinstance(kind, (int, float)) and not isinstance(kind, bool):
-        if kind <= 0:
-            raise InputError("alpha", f"must be > 0, got {kind}")
-        return float(kind)
-    try:
-        return float(kind)
-    except (TypeError, ValueError):
-        pass
+        value = float(kind)
+    else:
+        try:
+            value = float(kind)
+        except (TypeError, ValueError):
+            pass
+    if value is not None:
+        if not 0 < value <= MAX_ALPHA:   # also NaN
+            raise InputError("alpha", f"must be practical|rotatable|face or a number in "
+                             f"(0, {MAX_ALPHA:g}], got {kind!r}")
+        return value
     if kind == "practical":
         return float(k) ** 0.25
     if kind == "rotatable":
@@ -94,7 +103,8 @@ def axial_points(k: int, alpha: float) -> np.ndarray:
 
 
 def center_points(k: int, n: int = 1) -> np.ndarray:
-    return np.zeros((int(n), k))
+    n = require_int("n_center", n, 0, MAX_CENTER_POINTS)
+    return np.zeros((n, k))
 
 
 def central_composite(factorial: np.ndarray, alpha: float, n_center: int = 1) -> np.ndarray:
@@ -114,7 +124,10 @@ def clip(coded: np.ndarray, low, high, tol: float = 1e-3) -> np.ndarray:
 
 
 def run_order(n: int, seed: int | None = None) -> np.ndarray:
-    """Randomized run numbers 1..n for the n standard-order rows (reproducible from ``seed``)."""
+    """Randomized run numbers 1..n for the n standard-order rows (reproducible from ``seed``,
+    an integer in [0, 2^32 - 1], or None for a fresh random order)."""
+    if seed is not None:
+        seed = require_int("seed", seed, 0, MAX_SEED)
     return np.random.default_rng(seed).permutation(n) + 1
 
 

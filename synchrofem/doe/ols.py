@@ -43,6 +43,12 @@ def _f_p(ms, ms_err, df, df_err):
     return float(f), float(stats.f.sf(f, df, df_err))
 
 
+def _ratio(a: float, b: float) -> float:
+    """a / b as a float; inf or NaN (not ZeroDivisionError) when b is 0, as numpy gives."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return float(np.float64(a) / np.float64(b))
+
+
 def check_estimable(X: np.ndarray, n_distinct: int | None = None, labels=None) -> None:
     """InputError if the model is aliased (rank-deficient or more terms than distinct runs)."""
     n, p = X.shape
@@ -156,15 +162,15 @@ class OLSFit:
 
     @cached_property
     def cv_percent(self) -> float:
-        return 100.0 * self.std_dev / self.mean
+        return 100.0 * _ratio(self.std_dev, self.mean)
 
     @cached_property
     def r2(self) -> float:
-        return 1.0 - self.ss_resid / self.ss_total
+        return 1.0 - _ratio(self.ss_resid, self.ss_total)
 
     @cached_property
     def adj_r2(self) -> float:
-        return 1.0 - (self.ss_resid / self.df_resid) / (self.ss_total / (self.n - 1))
+        return 1.0 - _ratio(self.ss_resid / self.df_resid, self.ss_total / (self.n - 1))
 
     @cached_property
     def press(self) -> float:
@@ -175,12 +181,12 @@ class OLSFit:
 
     @cached_property
     def pred_r2(self) -> float:
-        return 1.0 - self.press / self.ss_total
+        return 1.0 - _ratio(self.press, self.ss_total)
 
     @cached_property
     def adeq_precision(self) -> float:
         v_mean = self.p * self.ms_resid / self.n
-        return float((self.fitted.max() - self.fitted.min()) / np.sqrt(v_mean))
+        return _ratio(self.fitted.max() - self.fitted.min(), np.sqrt(v_mean))
 
     def fit_statistics(self) -> dict:
         return {"R2": self.r2, "adj_R2": self.adj_r2, "pred_R2": self.pred_r2,

@@ -2,10 +2,15 @@
 atomically in a :class:`~synchrofem.store.ResultStore` keyed by
 ``params_hash((inputs, model name, model version))``.
 
-* a rerun after an interruption recomputes nothing that finished;
+* a rerun after an interruption recomputes nothing that finished; a stored record that cannot
+  be read or lacks the fields of a run record is recomputed;
 * a failed run (the simulator raised an ``Exception``) is stored with its error and does not
   stop the others; it is not retried unless ``retry_failed``;
-* KeyboardInterrupt / SystemExit / a kill stop the sweep; what finished is kept.
+* ``check`` (optional) validates every row in the calling process before anything runs, so a
+  design the simulator cannot take is one InputError naming its row, not N failed runs;
+* KeyboardInterrupt / SystemExit / a kill stop the sweep; what finished is kept. With the
+  ``processes`` engine the workers ignore SIGINT (a Ctrl-C reaches the whole process group)
+  and the calling process terminates them, so an interrupt never waits for a running case.
 
 A *simulator* is any picklable callable ``factors: dict -> responses: dict`` with optional
 attributes ``name`` and ``version`` (these enter the key).
@@ -13,6 +18,8 @@ attributes ``name`` and ``version`` (these enter the key).
 
 from __future__ import annotations
 
+import logging
+import signal
 import traceback
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -20,11 +27,13 @@ from pathlib import Path
 
 import numpy as np
 
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, require_int
 from synchrofem.progress import Progress
 from synchrofem.store import ResultStore, params_hash
 
 ENGINES = ("serial", "processes", "dask")
+MAX_WORKERS = 64                 # parallel workers of one sweep (processes or LocalCluster)
+SCHEDULER_TIMEOUT_S = 5.0        # a Dask scheduler that does not answer within this is an error
 
 
 def run_key(inputs: dict, model_name: str, model_version: str) -> str:
@@ -41,6 +50,17 @@ def _evaluate(simulator, inputs: dict) -> dict:
                 "traceback": traceback.format_exc(limit=5)}
 
 
+def _is_record(rec) -> bool:
+    """A stored run record: outputs (name -> number) or an error message."""
+    if not isinstance(rec, dict) or "error" not in rec:
+        return False
+    out, err = rec.get("outputs"), rec["error"]
+    if err is None:
+        return isinstance(out, dict) and all(isinstance(v, (int, float, type(None)))
+                                             for v in out.values())
+    return isinstance(err, str) and out is None
+
+
 @dataclass(frozen=True)
 class RunResult:
     inputs: dict
@@ -54,27 +74,51 @@ def _record(store, key, inputs, name, version, res):
     store.put(key, {"inputs": inputs, "model": name, "model_version": version, **res})
 
 
+def check_options(engine: str, workers, scheduler) -> int | None:
+    """Validate the engine options (InputError naming the option); returns ``workers``."""
+    if engine not in ENGINES:
+        raise InputError("engine", f"must be one of {ENGINES}, got {engine!r}")
+    if workers is not None:
+        workers = require_int("workers", workers, 1, MAX_WORKERS)
+        if engine == "serial" and workers != 1:
+            raise InputError("workers", f"the serial engine runs one case at a time, got "
+                             f"{workers} workers (use engine 'processes' or 'dask')")
+    if scheduler is not None and engine != "dask":
+        raise InputError("scheduler", f"is only used with engine 'dask', not {engine!r}")
+    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip()):
+        raise InputError("scheduler", f"must be an address tcp://HOST:PORT, got {scheduler!r}")
+    return workers
+
+
 def run_design(rows: list[dict], simulator, store: ResultStore | str | Path,
                engine: str = "processes", workers: int | None = None,
                scheduler: str | None = None, progress: bool = True,
-               retry_failed: bool = False, label: str = "doe runs") -> list[RunResult]:
+               retry_failed: bool = False, label: str = "doe runs",
+               check=None) -> list[RunResult]:
     """Evaluate ``simulator`` on every row (factor name -> value; ``std``/``run`` keys are
-    bookkeeping and not passed on). Returns one :class:`RunResult` per row, in order."""
-    if engine not in ENGINES:
-        raise InputError("engine", f"must be one of {ENGINES}, got {engine!r}")
-    store = store if isinstance(store, ResultStore) else ResultStore(store)
+    bookkeeping and not passed on). Returns one :class:`RunResult` per row, in order.
+    ``check(inputs)``, if given, is called on every row first and may raise InputError."""
+    workers = check_options(engine, workers, scheduler)
     name = getattr(simulator, "name", getattr(simulator, "__name__", type(simulator).__name__))
     version = str(getattr(simulator, "version", "0"))
     inputs = [{k: v for k, v in r.items() if k not in ("std", "run")} for r in rows]
+    if check is not None:
+        for i, x in enumerate(inputs):
+            try:
+                check(x)
+            except InputError as exc:
+                raise InputError(exc.parameter, f"{exc.message} (design row {i + 1})") from None
+    store = store if isinstance(store, ResultStore) else ResultStore(store)
     keys = [run_key(x, name, version) for x in inputs]
     results: dict[str, dict] = {}
-    todo = []
+    todo, queued = [], set()
     for k, x in zip(keys, inputs):
         got = store.get(k)
-        if got is not None and (got.get("error") is None or not retry_failed):
+        if _is_record(got) and (got.get("error") is None or not retry_failed):
             results[k] = got
-        elif k not in [t[0] for t in todo]:
+        elif k not in queued:
             todo.append((k, x))
+            queued.add(k)
     bar = Progress(len(set(keys)), label) if progress else None
     if bar:
         bar.advance(len(results), note="cached")
@@ -90,22 +134,10 @@ def run_design(rows: list[dict], simulator, store: ResultStore | str | Path,
             for k, x in todo:
                 done(k, x, _evaluate(simulator, x))
         elif engine == "processes":
-            with ProcessPoolExecutor(max_workers=workers) as ex:
-                futs = {ex.submit(_evaluate, simulator, x): (k, x) for k, x in todo}
-                pending = set(futs)
-                try:
-                    while pending:
-                        fin, pending = wait(pending, return_when=FIRST_COMPLETED)
-                        for f in fin:
-                            k, x = futs[f]
-                            done(k, x, f.result())
-                except BaseException:
-                    for f in pending:
-                        f.cancel()
-                    raise
+            _run_processes(todo, simulator, workers, done)
         else:
             _run_dask(todo, simulator, scheduler, workers, done)
-    cached_keys = {k for k in keys} - {t[0] for t in todo}
+    cached_keys = set(keys) - queued
     out = []
     for k, x in zip(keys, inputs):
         r = results[k]
@@ -113,27 +145,101 @@ def run_design(rows: list[dict], simulator, store: ResultStore | str | Path,
     return out
 
 
-def _run_dask(todo, simulator, scheduler, workers, done):
+def _worker_init():
+    """Workers ignore SIGINT: the interrupt is the calling process's to handle (it reaches
+    the whole process group from a terminal). SIGINT is blocked while they are forked
+    (:func:`_run_processes`), so none arrives before this handler is in place."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def _stop_workers(ex: ProcessPoolExecutor) -> None:
+    """Terminate the workers of ``ex`` now (an interrupt must not wait for running cases).
+    The executor's manager thread then finds its workers gone and fails the futures itself
+    (cancelling them here as well would race with it), and shutdown returns at once."""
+    procs = list((getattr(ex, "_processes", None) or {}).values())  # no public handle
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.join(timeout=5.0)
+        if p.is_alive():
+            p.kill()
+            p.join()
+    ex.shutdown(wait=True)
+
+
+def _run_processes(todo, simulator, workers, done):
+    ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:   # the workers are forked by the first submit: without SIGINT, see _worker_init
+            futs = {ex.submit(_evaluate, simulator, x): (k, x) for k, x in todo}
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        pending = set(futs)
+        while pending:
+            fin, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in fin:
+                k, x = futs[f]
+                done(k, x, f.result())
+    except BaseException:
+        _stop_workers(ex)
+        raise
+    ex.shutdown(wait=True)
+
+
+def _dask_client(scheduler, workers):
+    """(client, cluster or None); a scheduler that does not answer within
+    :data:`SCHEDULER_TIMEOUT_S` is an InputError naming it."""
+    try:
+        from dask.distributed import Client, LocalCluster
     except ImportError:  # pragma: no cover
         raise InputError("engine", "dask is not installed (pip install 'dask[distributed]')")
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
+    if not scheduler:
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1,
-                               processes=True, dashboard_address=None)
-        client = Client(cluster)
+                               processes=True, dashboard_address=None,
+                               silence_logs=logging.CRITICAL)
+        return Client(cluster), cluster
     try:
-        futs = {client.submit(_evaluate, simulator, x, pure=False): (k, x) for k, x in todo}
-        for f in as_completed(list(futs)):
-            k, x = futs[f]
-            done(k, x, f.result())
+        return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
+    except (OSError, TimeoutError) as exc:
+        raise InputError("scheduler", f"no Dask scheduler answers at {scheduler!r} within "
+                         f"{SCHEDULER_TIMEOUT_S:g} s ({type(exc).__name__})") from None
+    except (ValueError, TypeError) as exc:
+        raise InputError("scheduler", f"not a scheduler address (tcp://HOST:PORT): "
+                         f"{scheduler!r} ({exc})") from None
+
+
+def _run_dask(todo, simulator, scheduler, workers, done):
+    """Dask's own log lines (connection retries, workers lost while shutting down after an
+    interrupt) are silenced: the command reports in one line."""
+    from dask.distributed import as_completed
+    log = logging.getLogger("distributed")
+    level = log.level
+    log.setLevel(logging.CRITICAL)
+    try:
+        client, cluster = _dask_client(scheduler, workers)
+        try:
+            futs = {client.submit(_evaluate, simulator, x, pure=False): (k, x) for k, x in todo}
+            for f in as_completed(list(futs)):
+                k, x = futs[f]
+                done(k, x, f.result())
+        finally:
+            _close_quietly(client, cluster)
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        log.setLevel(level)
+
+
+def _close_quietly(client, cluster) -> None:
+    """Close the client and a LocalCluster (its worker processes with it), also after an
+    interrupt; a failure to close cleanly is not the user's error."""
+    for thing in (client, cluster):
+        if thing is None:
+            continue
+        try:
+            thing.close(timeout=10)
+        except Exception:  # noqa: BLE001 - shutting down after an error or an interrupt
+            pass
 
 
 def results_table(rows: list[dict], results: list[RunResult], responses=None) -> dict:

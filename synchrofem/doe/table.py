@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 
 from synchrofem.errors import InputError
-from synchrofem.table import read_columns, write_columns
+from synchrofem.table import non_numeric_cells, read_columns, write_columns
 
 
-def read_table(path: str | Path) -> dict[str, np.ndarray]:
-    """CSV -> columns (:func:`synchrofem.table.read_columns`)."""
-    return read_columns(path)
+def read_table(path: str | Path, parameter: str = "table") -> dict[str, np.ndarray]:
+    """CSV -> columns (:func:`synchrofem.table.read_columns`; errors name ``parameter``)."""
+    return read_columns(path, parameter)
 
 
 def write_table(path: str | Path, columns: dict) -> Path:
@@ -25,6 +25,18 @@ def require_columns(table: dict, names, what: str) -> None:
     missing = [n for n in names if n not in table]
     if missing:
         raise InputError(what, f"unknown column(s) {missing}; the table has {list(table)}")
+
+
+def require_numbers(table: dict, names, what: str) -> None:
+    """InputError naming the column and data row (1-based, header excluded) of the first
+    non-numeric cell of a column of ``names`` that otherwise holds numbers (a typo such as
+    ``0,08`` or ``abc`` must not turn a factor into a categorical one)."""
+    for name in names:
+        bad = non_numeric_cells(table[name])
+        if bad:
+            i = bad[0]
+            raise InputError(what, f"column {name!r}, data row {i + 1}: {table[name][i]!r} is "
+                             f"not a number ({len(bad)} such cell(s) in the column)")
 
 
 def take(table: dict, idx) -> dict:

@@ -42,7 +42,7 @@ from typing import Mapping
 import meshio
 import numpy as np
 
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, read_input_text
 from synchrofem.fe.groups import part_key, surface_groups, volume_groups
 from synchrofem.store import atomic_write_text
 
@@ -194,20 +194,26 @@ def _keyword(line: str):
 
 def _blocks(text: str):
     """Yield (keyword, options, data lines) for every keyword of the deck."""
-    kw, opts, data = None, {}, []
-    for raw in text.splitlines():
+    for kw, opts, data, _ in _numbered_blocks(text):
+        yield kw, opts, data
+
+
+def _numbered_blocks(text: str):
+    """Yield (keyword, options, data lines, line number of the keyword) for every keyword."""
+    kw, opts, data, at = None, {}, [], 0
+    for number, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if line.startswith("**"):
             continue
         if line.startswith("*"):
             if kw is not None:
-                yield kw, opts, data
+                yield kw, opts, data, at
             kw, opts = _keyword(line)
-            data = []
+            data, at = [], number
         elif kw is not None:
             data.append(line)
     if kw is not None:
-        yield kw, opts, data
+        yield kw, opts, data, at
 
 
 def _ints(data, generate: bool) -> list[int]:
@@ -216,18 +222,28 @@ def _ints(data, generate: bool) -> list[int]:
         return vals
     out = []
     for a, b, s in zip(vals[0::3], vals[1::3], vals[2::3]):
+        if s < 1:
+            raise ValueError(f"GENERATE increment must be >= 1, got {s}")
         out += list(range(a, b + 1, s))
     return out
+
+
+def _option(opts: dict, name: str, kw: str) -> str:
+    if not opts.get(name):
+        raise ValueError(f"*{kw} needs {name}=")
+    return opts[name]
 
 
 def read_inp(path) -> InpModel:
     """Read a deck written by :func:`write_inp` (or any flat Abaqus/CalculiX deck with C3D10/C3D4
     elements, element/node sets, materials and solid sections). Parts are the ``ELSET``\\ s of
-    the solid sections; names recorded in ``** name`` comments are restored."""
+    the solid sections; names recorded in ``** name`` comments are restored.
+
+    A deck that cannot be parsed is an InputError("mesh") naming the keyword and its line:
+    missing, binary or empty files, malformed numbers, element rows of the wrong length,
+    elements referencing undefined nodes, non-finite coordinates or material constants."""
     path = Path(path)
-    if not path.exists():
-        raise InputError("mesh", f"no such file {str(path)!r}")
-    text = path.read_text()
+    text = read_input_text("mesh", path, "Abaqus/CalculiX deck")
     alias = dict(re.findall(r"^\*\* name (\S+) = (.+)$", text, flags=re.M))
     alias.update(re.findall(r"^\*\* material (\S+) = (.+)$", text, flags=re.M))
     nodes: dict[int, tuple[float, float, float]] = {}
@@ -238,37 +254,60 @@ def read_inp(path) -> InpModel:
     sections: list[tuple[str, str]] = []
     nfreq = None
     cur_mat = None
-    for kw, opts, data in _blocks(text):
-        if kw == "NODE":
-            for line in data:
-                v = [s for s in line.split(",") if s.strip()]
-                nodes[int(v[0])] = tuple(float(x) for x in (v[1:4] + ["0"] * 3)[:3])
-        elif kw == "ELEMENT":
-            etype = opts.get("TYPE", "").upper()
-            if etype not in _ABAQUS_TO_MESHIO:
-                raise InputError("mesh", f"element type {etype!r} not supported; use C3D10 or C3D4")
-            n_per = 10 if etype == "C3D10" else 4
-            flat = [int(float(v)) for line in data for v in line.split(",") if v.strip()]
-            rows = [flat[i:i + n_per + 1] for i in range(0, len(flat), n_per + 1)]
-            es = opts.get("ELSET", "EALL")
-            elems.setdefault(_ABAQUS_TO_MESHIO[etype], []).extend((r[0], r[1:]) for r in rows)
-            elsets.setdefault(es, []).extend(r[0] for r in rows)
-        elif kw == "ELSET":
-            elsets.setdefault(opts["ELSET"], []).extend(_ints(data, "GENERATE" in opts))
-        elif kw == "NSET":
-            nsets.setdefault(opts["NSET"], []).extend(_ints(data, "GENERATE" in opts))
-        elif kw == "MATERIAL":
-            cur_mat = opts["NAME"]
-            mats[cur_mat] = {}
-        elif kw == "ELASTIC" and cur_mat is not None:
-            e, nu = (float(x) for x in data[0].split(",")[:2])
-            mats[cur_mat].update(E=e, nu=nu)
-        elif kw == "DENSITY" and cur_mat is not None:
-            mats[cur_mat]["rho"] = float(data[0].split(",")[0])
-        elif kw == "SOLID SECTION":
-            sections.append((opts["ELSET"], opts["MATERIAL"]))
-        elif kw == "FREQUENCY":
-            nfreq = int(float(data[0].split(",")[0])) if data and data[0] else None
+    for kw, opts, data, at in _numbered_blocks(text):
+        data = [line for line in data if line]
+        try:
+            if kw == "NODE":
+                for line in data:
+                    v = [s for s in line.split(",") if s.strip()]
+                    xyz = tuple(float(x) for x in (v[1:4] + ["0"] * 3)[:3])
+                    if not all(np.isfinite(xyz)):
+                        raise ValueError(f"node {v[0].strip()} has non-finite coordinates "
+                                         f"{xyz}")
+                    nodes[int(v[0])] = xyz
+            elif kw == "ELEMENT":
+                etype = opts.get("TYPE", "").upper()
+                if etype not in _ABAQUS_TO_MESHIO:
+                    raise InputError("mesh", f"{path}:{at}: element type {etype!r} not "
+                                     "supported; use C3D10 or C3D4")
+                n_per = 10 if etype == "C3D10" else 4
+                flat = [int(float(v)) for line in data for v in line.split(",") if v.strip()]
+                if len(flat) % (n_per + 1):
+                    raise ValueError(f"{len(flat)} numbers do not make rows of an element id "
+                                     f"and {n_per} nodes (truncated?)")
+                rows = [flat[i:i + n_per + 1] for i in range(0, len(flat), n_per + 1)]
+                es = opts.get("ELSET", "EALL")
+                elems.setdefault(_ABAQUS_TO_MESHIO[etype], []).extend((r[0], r[1:]) for r in rows)
+                elsets.setdefault(es, []).extend(r[0] for r in rows)
+            elif kw == "ELSET":
+                elsets.setdefault(_option(opts, "ELSET", kw), []).extend(
+                    _ints(data, "GENERATE" in opts))
+            elif kw == "NSET":
+                nsets.setdefault(_option(opts, "NSET", kw), []).extend(
+                    _ints(data, "GENERATE" in opts))
+            elif kw == "MATERIAL":
+                cur_mat = _option(opts, "NAME", kw)
+                mats[cur_mat] = {}
+            elif kw == "ELASTIC" and cur_mat is not None:
+                e, nu = (float(x) for x in data[0].split(",")[:2])
+                if not (np.isfinite(e) and e > 0 and np.isfinite(nu) and -1 < nu < 0.5):
+                    raise ValueError(f"needs E > 0 and -1 < nu < 0.5, got E = {e:g}, "
+                                     f"nu = {nu:g}")
+                mats[cur_mat].update(E=e, nu=nu)
+            elif kw == "DENSITY" and cur_mat is not None:
+                rho = float(data[0].split(",")[0])
+                if not (np.isfinite(rho) and rho > 0):
+                    raise ValueError(f"needs a density > 0, got {rho:g}")
+                mats[cur_mat]["rho"] = rho
+            elif kw == "SOLID SECTION":
+                sections.append((_option(opts, "ELSET", kw), _option(opts, "MATERIAL", kw)))
+            elif kw == "FREQUENCY":
+                nfreq = int(float(data[0].split(",")[0])) if data and data[0] else None
+        except (ValueError, IndexError, KeyError) as exc:
+            if isinstance(exc, InputError):
+                raise
+            raise InputError("mesh", f"{path}:{at}: cannot read *{kw} ({type(exc).__name__}: "
+                             f"{exc})") from None
     if not nodes or not elems:
         raise InputError("mesh", f"{path}: no *NODE or no C3D10/C3D4 *ELEMENT found")
     ids = np.array(sorted(nodes))
@@ -288,6 +327,10 @@ def read_inp(path) -> InpModel:
             materials[part_key(name)] = InpMaterial(alias.get(mname, mname), m["rho"], m["E"],
                                                     m["nu"])
     for ctype, rows in elems.items():
+        missing = sorted({n for _, r in rows for n in r if n not in index})
+        if missing:
+            raise InputError("mesh", f"{path}: {ctype} elements reference {len(missing)} "
+                             f"undefined node(s), e.g. {missing[:3]}")
         cells.append((ctype, np.array([[index[n] for n in r] for _, r in rows], dtype=np.int64)))
         tags.append(np.array([elem_tag.get(e, 0) for e, _ in rows], dtype=np.int64))
     node_sets = {alias.get(k[:-2] if k.endswith("_N") else k, k):

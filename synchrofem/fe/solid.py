@@ -18,9 +18,11 @@ corner nodes (meshio/VTK order: 4=01, 5=12, 6=20, 7=03, 8=13, 9=23).
 
 from __future__ import annotations
 
+import contextlib
+import io
 import time
+import warnings
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Mapping
 
 import meshio
@@ -39,7 +41,7 @@ from skfem import (
 from skfem.assembly import Dofs
 from skfem.helpers import ddot, div, dot, sym_grad
 
-from synchrofem.errors import InputError
+from synchrofem.errors import InputError, input_path
 from synchrofem.fe import heap, tetasm
 from synchrofem.fe.groups import TETRA10_EDGES, part_key, volume_groups
 from synchrofem.fe.inp import read_inp
@@ -219,17 +221,87 @@ def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "pa
                       timings, kb)
 
 
+_MESHIO_FORMATS = {".msh": "gmsh", ".vtu": "vtu", ".vtk": "vtk", ".xdmf": "xdmf"}
+_VOLUME_TYPES = ("tetra", "tetra10", "hexahedron", "hexahedron20", "hexahedron27", "wedge",
+                 "wedge15", "pyramid", "pyramid13")
+# a corner tetrahedron with |V| / l_max^3 below this is degenerate (a regular one has 0.118,
+# gmsh's worst accepted elements (scaled Jacobian 0.05) about 5e-3)
+MIN_SHAPE = 1e-10
+
+
+def check_mesh(mesh: meshio.Mesh, where: str = "mesh") -> meshio.Mesh:
+    """Raise InputError("mesh") unless ``mesh`` is a usable solid mesh: 3D finite node
+    coordinates, tetrahedral volume cells only (``tetra`` or ``tetra10``), every connectivity
+    index a node, and no degenerate (zero-volume) element. Returns ``mesh``."""
+    pts = np.asarray(mesh.points, dtype=float)
+    if pts.ndim != 2 or len(pts) == 0:
+        raise InputError("mesh", f"{where}: has no nodes")
+    if pts.shape[1] != 3:
+        raise InputError("mesh", f"{where}: needs 3D node coordinates, got {pts.shape[1]}D")
+    bad = np.flatnonzero(~np.all(np.isfinite(pts), axis=1))
+    if bad.size:
+        raise InputError("mesh", f"{where}: {bad.size} node(s) with non-finite coordinates "
+                         f"(first: node index {bad[0]}, {pts[bad[0]].tolist()})")
+    types = [c.type for c in mesh.cells]
+    other = sorted({t for t in types if t in _VOLUME_TYPES and t not in ("tetra", "tetra10")})
+    if other:
+        raise InputError("mesh", f"{where}: volume cells {other} are not supported; use "
+                         "linear or quadratic tetrahedra (tetra, tetra10)")
+    tets = [c.data for c in mesh.cells if c.type in ("tetra", "tetra10")]
+    if not tets or not sum(len(t) for t in tets):
+        raise InputError("mesh", f"{where}: no tetrahedra (volume cells); found "
+                         f"{sorted(set(types)) or 'no cells'} - a solid needs tetra or tetra10 "
+                         "cells")
+    for c in mesh.cells:
+        conn = np.asarray(c.data)
+        if conn.size and (conn.min() < 0 or conn.max() >= len(pts)):
+            raise InputError("mesh", f"{where}: {c.type} cells reference node indices outside "
+                             f"0..{len(pts) - 1}")
+    corners = np.vstack([np.asarray(t)[:, :4] for t in tets]).astype(np.int64)
+    x = pts[corners]
+    e = x[:, 1:] - x[:, :1]
+    vol = np.abs(np.einsum("ij,ij->i", e[:, 0], np.cross(e[:, 1], e[:, 2]))) / 6.0
+    pairs = [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)]
+    lmax = np.max([np.linalg.norm(x[:, a] - x[:, b], axis=1) for a, b in pairs], axis=0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shape = np.where(lmax > 0, vol / lmax**3, 0.0)
+    flat = np.flatnonzero(shape < MIN_SHAPE)
+    if flat.size:
+        raise InputError("mesh", f"{where}: {flat.size} of {len(shape)} tetrahedra have (near) "
+                         f"zero volume (first: element {flat[0]}, V = {vol[flat[0]]:.3g} m^3); "
+                         "the mesh is degenerate")
+    return mesh
+
+
 def load_mesh(path) -> tuple[meshio.Mesh, Mapping]:
-    """Read ``.msh``/``.vtu``/``.inp``: (mesh, materials found in the file, {} if none)."""
-    path = Path(path)
-    if not path.exists():
-        raise InputError("mesh", f"no such file {str(path)!r}")
-    if path.suffix.lower() == ".inp":
+    """Read ``.msh``/``.vtu``/``.inp``: (mesh, materials found in the file, {} if none).
+
+    Every failure of a file the user gives is an InputError("mesh"): missing, a folder,
+    unreadable, an unknown format, a file the reader cannot parse (random bytes, truncated),
+    and a mesh :func:`check_mesh` rejects (no volume cells, NaN nodes, zero-volume
+    elements)."""
+    path = input_path("mesh", path, "mesh file")
+    suffix = path.suffix.lower()
+    if suffix == ".inp":
         model = read_inp(path)
-        return model.mesh, dict(model.materials)
-    if path.suffix.lower() not in (".msh", ".vtu", ".vtk", ".xdmf"):
-        raise InputError("mesh", f"unsupported mesh format {path.suffix!r}; use .msh, .vtu or .inp")
-    mesh = meshio.read(path)
+        return check_mesh(model.mesh, str(path)), dict(model.materials)
+    if suffix not in _MESHIO_FORMATS:
+        raise InputError("mesh", f"unsupported mesh format {suffix or 'without a suffix'!r} "
+                         f"of {str(path)!r}; use .msh, .vtu or .inp")
+    if path.stat().st_size == 0:
+        raise InputError("mesh", f"{str(path)!r} is empty")
+    chatter = io.StringIO()
+    try:
+        with warnings.catch_warnings(), contextlib.redirect_stderr(chatter), \
+                contextlib.redirect_stdout(chatter):
+            warnings.simplefilter("ignore")
+            mesh = meshio.read(path, file_format=_MESHIO_FORMATS[suffix])
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - meshio raises anything, even
+        # SystemExit (its readers call sys.exit), for a file it cannot parse
+        said = " ".join(chatter.getvalue().split())[:200]
+        raise InputError("mesh", f"{str(path)!r} cannot be read as a {suffix} mesh "
+                         f"({type(exc).__name__}: {' '.join(str(exc).split())[:200]}"
+                         f"{'; ' + said if said else ''})") from None
     if "gmsh:physical" not in mesh.cell_data:
         mesh = meshio.Mesh(mesh.points, [(c.type, c.data) for c in mesh.cells])
-    return mesh, {}
+    return check_mesh(mesh, str(path)), {}
