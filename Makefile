@@ -6,10 +6,10 @@ SF     := $(VENV)/bin/synchrofem
 STAMP  := $(VENV)/.installed-stamp
 
 # Studies that `make study` runs (each is studies/<name>.toml; results in results/<its name>/).
-STUDIES := analytic shift doe_analytic modal transient beyond
+STUDIES := analytic shift doe_analytic modal transient submodel beyond
 
 .PHONY: setup test study study-analytic study-shift study-modal study-doe-analytic \
-        study-beyond study-timed bench figures report meshes assumptions clean
+        study-beyond study-mbd study-timed bench figures report meshes assumptions clean
 
 setup: $(STAMP)
 
@@ -58,6 +58,9 @@ report: setup
 
 study-beyond: setup
 	$(SF) study studies/beyond.toml
+
+study-mbd: setup
+	$(SF) study studies/submodel.toml
 
 meshes: setup
 	$(SF) mesh-defaults

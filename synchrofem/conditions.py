@@ -40,13 +40,15 @@ from synchrofem.units import RPM_TO_RAD_S
 DRAG_SIDES = ("output", "input")
 
 # plausibility bounds (SI; the rpm input in rpm): a value outside is an InputError naming the
-# parameter; the analytical and numerical models stay well-conditioned inside
+# parameter; the analytical and numerical models stay well-conditioned inside. The lower
+# bounds are far below any synchronizer (boundary friction >= 0.01, shift forces of tens of
+# newtons, the smallest gear inertias ~1e-3 kg*m^2, a few rpm of slip) and keep t_s finite
 BOUNDS = {
-    "mu": (0.0, 1.0, "", True, False),
-    "force_N": (0.0, 1.0e5, "N", True, False),
+    "mu": (1.0e-3, 1.0, "", False, False),
+    "force_N": (1.0, 1.0e5, "N", False, False),
     "ramp_s": (0.0, 10.0, "s", False, False),
-    "inertia_kgm2": (0.0, 100.0, "kg*m^2", True, False),
-    "delta_omega_rpm": (0.0, 2.0e4, "rpm", True, False),
+    "inertia_kgm2": (1.0e-5, 100.0, "kg*m^2", False, False),
+    "delta_omega_rpm": (0.1, 2.0e4, "rpm", False, False),
     "drag_Nm": (-1.0e4, 1.0e4, "N*m", False, False),
     "initial_force_N": (0.0, 1.0e5, "N", False, False),
     "half_angle_rad": (0.0, math.pi / 4, "rad", True, False),

@@ -220,6 +220,12 @@ class AnalyticModel:
         return _source_version(sys.modules[__name__], design, conditions) + \
             params_hash((self.synchronizer, self.angle_levels), 8)
 
+    def check(self, factors: dict) -> None:
+        """Validate one DOE run (InputError naming the factor) before anything runs
+        (the ``check`` hook of :func:`synchrofem.doe.runner.run_design`)."""
+        resolve(self.synchronizer, **keywords_from_factors(factors, self.angle_levels),
+                warn_self_locking=False)
+
     def __call__(self, factors: dict) -> dict:
         kw = keywords_from_factors(factors, self.angle_levels)
         with warnings.catch_warnings():

@@ -72,7 +72,7 @@ def test_catalog_of_one_synchronizer_is_json(capsys):
 @pytest.mark.parametrize("argv,words", [
     (["sync-time", "--mu", "nan"], ["--mu", "finite"]),
     (["sync-time", "--force-N", "inf"], ["--force-N", "finite"]),
-    (["sync-time", "--force-N", "1e300"], ["--force-N", "(0, 100000] N"]),
+    (["sync-time", "--force-N", "1e300"], ["--force-N", "[1, 100000] N"]),
     (["sync-time", "--delta-omega-rpm", "1e300"], ["--delta-omega-rpm", "rpm"]),
     (["sync-time", "--alpha-deg", "90"], ["--alpha-deg", "(0, 45] deg"]),
     (["sync-time", "--ramp-s", "-1e-3"], ["--ramp-s", "[0, 10] s"]),
@@ -105,7 +105,7 @@ def test_negative_numbers_are_values_not_options(capsys, tmp_path):
 
 def test_api_parameter_is_named_by_its_option(capsys, tmp_path):
     line = one_error(["shift", "--out", tmp_path, "--inertia-kgm2", "-1"], capsys)
-    assert "--inertia-kgm2 (inertia_kgm2): must be in (0, 100] kg*m^2" in line
+    assert "--inertia-kgm2 (inertia_kgm2): must be in [1e-05, 100] kg*m^2" in line
 
 
 def test_a_command_without_its_action_is_one_line(capsys):
@@ -222,7 +222,7 @@ def test_doe_run_validates_the_design_before_running(capsys, tmp_path, runs_csv)
     big = _edit_csv(design, tmp_path / "big.csv",
                     lambda r: r[5].__setitem__(r[0].index("Fapp_N"), "1e9"))
     one_error(["doe", "run", big, "--out", tmp_path / "r.csv", "--store", store, "--engine",
-               "serial"], capsys, "column 'Fapp_N'", "(0, 100000] N", "design row 5")
+               "serial"], capsys, "column 'Fapp_N'", "[1, 100000] N", "design row 5")
     empty = tmp_path / "empty.csv"
     empty.write_text(design.read_text().splitlines()[0] + "\n")
     one_error(["doe", "run", empty, "--out", tmp_path / "r.csv", "--engine", "serial"], capsys,

@@ -276,6 +276,12 @@ _ASSUMPTION_BOUNDS = {  # SI
     "sleeve_ring_clearance_nom": (0.0, 0.01),
     "sleeve_ring_clearance_max": (0.0, 0.01),
     "solid_shaft_mesh_size": (1e-3, 0.05),
+    # reduced flexible cone-contact sub-model (synchrofem/catalog/assumptions/submodel.toml)
+    "keying_ring1": (-1, 1),
+    "keying_ring2": (-1, 1),
+    "keying_ring3": (-1, 1),
+    "keying_clutch_body": (-1, 1),
+    "submodel_mesh_size": (1e-3, 0.02),
 }
 
 

@@ -6,7 +6,6 @@ from pathlib import Path
 
 from synchrofem.cli import output_dir
 from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
-from synchrofem.errors import warn
 from synchrofem.shift import from_catalog, simulate
 from synchrofem.shift.plot import save_figure
 from synchrofem.store import atomic_write_json, atomic_write_text, to_json
@@ -15,11 +14,6 @@ from synchrofem.store import atomic_write_json, atomic_write_text, to_json
 def _run(args) -> int:
     p = from_catalog(args.synchronizer, **condition_kwargs(args), stribeck=args.stribeck)
     r = simulate(p)
-    if r.status == "t_max":   # the solver warns of blocking_lost itself, not of this
-        warn(f"shift model: the slip did not reach zero within t_max = {p.t_max_s:g} s, "
-             f"synchronization never completes (drag_Nm = {p.drag_Nm:g} N*m: a negative drag "
-             "drives the output side against synchronization; or too little cone torque); "
-             "sync_time_s is nan")
     out = Path(args.out)
     stem = f"shift_{args.synchronizer}"
     csv_path = atomic_write_text(out / f"{stem}.csv", r.to_csv())

@@ -258,6 +258,11 @@ def simulate(p: ShiftParameters, *, method: str = "Radau", rtol: float = 1e-8,
     if status == "blocking_lost":
         warn("shift model: the ring stopped blocking before synchronization (cone torque <= "
              "index torque); the run stops there, sync_time_s is nan")
+    elif status == "t_max" and not any(n == "synchronized" for _, n in events):
+        warn(f"shift model: the slip did not reach zero within t_max = {p.t_max_s:g} s, "
+             f"synchronization never completes (drag_Nm = {p.drag_Nm:g} N*m on the "
+             f"{p.drag_side} side: a negative drag drives the output against synchronization; "
+             "or too little cone torque); sync_time_s is nan")
     return ShiftResult(p, tuple(segments), tuple(events), status, losses[0], losses[1],
                        solver={"method": method, "rtol": rtol, "nfev": nfev,
                                "segments": len(segments)})

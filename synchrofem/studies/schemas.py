@@ -221,4 +221,35 @@ DOE_ANALYTIC = Schema({
     }))),
 }, checks=(_doe_cross,))
 
-SCHEMAS = {"analytic": ANALYTIC, "shift": SHIFT, "modal": MODAL, "doe_analytic": DOE_ANALYTIC}
+SIMULATORS = ("analytic", "submodel", "shift")
+_CASE = Schema({
+    "name": Field(str, required=True),
+    "synchronizer": Field(str, required=True, choices=catalog.names),
+    "options": Field(dict, help="keyword options of the simulator (e.g. tolerance)"),
+    "factors": Field(dict, help="DOE factor columns -> values (default: Table 3.1)"),
+    "compare": Field(list, unique=True, items=Field(str, choices=SIMULATORS)),
+    "reported": Field(bool),
+    "thesis": Field(dict, keys=_RESPONSE, values=_number(0.0, 1e6)),
+    "thesis_note": Field(str),
+    "report_thesis_times": Field(bool),
+})
+_PARITY = Schema({
+    "name": Field(str, required=True),
+    "synchronizer": Field(str, required=True, choices=catalog.names),
+    "table": Field(str, required=True, help="a reference table (synchrofem/reference)"),
+    "factors": Field(dict, help="factor column -> table column"),
+    "responses": Field(dict, keys=_RESPONSE, values=Field(str)),
+    "options": Field(dict),
+})
+# the DOE study runner with the simulator as a parameter (synchrofem/studies/doe.py)
+DOE = Schema({
+    **DOE_ANALYTIC.fields,
+    "simulator": Field(str, choices=SIMULATORS),
+    "simulator_options": Field(dict),
+    "cases": Field(list, items=Field(dict, table=_CASE)),
+    "parity": Field(list, items=Field(dict, table=_PARITY)),
+    "checks": Field(dict, help="checks of the sub-model's choices (docs/submodel.md)"),
+}, checks=(_doe_cross,))
+
+SCHEMAS = {"analytic": ANALYTIC, "shift": SHIFT, "modal": MODAL, "doe_analytic": DOE_ANALYTIC,
+           "doe": DOE}

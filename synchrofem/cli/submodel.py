@@ -1,0 +1,83 @@
+"""``synchrofem submodel``: the reduced flexible-MBD sub-model (FE cone contact coupled to the
+rotational dynamics, docs/submodel.md)."""
+
+from __future__ import annotations
+
+import math
+
+from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
+from synchrofem.errors import InputError
+from synchrofem.store import to_json
+from synchrofem.submodel.config import DETAILS, TOLERANCES
+from synchrofem.submodel.output import draw_run, write_run
+from synchrofem.submodel.run import run
+
+
+def _keying(items) -> dict | None:
+    out = {}
+    for it in items or []:
+        if "=" not in it:
+            raise InputError("keying", f"must be PART=input|output, got {it!r}")
+        k, v = it.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out or None
+
+
+def _run(args) -> int:
+    size = None
+    if args.size_mm is not None:
+        if not (args.size_mm > 0 and math.isfinite(args.size_mm)):
+            raise InputError("size_mm", f"must be > 0 mm, got {args.size_mm:g}")
+        size = args.size_mm * 1e-3
+    tol = None
+    if args.tolerance_deg is not None:
+        if not (args.tolerance_deg >= 0 and math.isfinite(args.tolerance_deg)):
+            raise InputError("tolerance_deg", f"must be >= 0 deg, got {args.tolerance_deg:g}")
+        tol = math.radians(args.tolerance_deg)
+    if args.steps < 1:
+        raise InputError("steps", f"must be >= 1, got {args.steps}")
+    r = run(args.synchronizer, **condition_kwargs(args), tolerance=args.tolerance,
+            size_m=size, detail=args.detail, keying=_keying(args.keying),
+            oil_film=args.oil_film, friction_coupling=args.friction_coupling, steps=args.steps,
+            tolerance_rad=tol)
+    s = r.summary
+    if args.out:
+        write_run(r, args.out)
+        draw_run(args.out)
+    if args.json:
+        print(to_json(s))
+    else:
+        mc = s["max_contact_pressure"]
+        print(f"{s['synchronizer']} {s['tolerance']}: t_s = {s['sync_time_s']:.4f} s, friction "
+              f"energy = {s['friction_energy_J']:.1f} J (balance error "
+              f"{s['energy_balance_error']:.1e}), Cp = {mc['Cp_MPa']:.2f} MPa on {mc['face']} "
+              f"{mc['from_small_end_m'] * 1e3:.2f} mm from its small end, "
+              f"{s['dof_reduced']} reduced unknowns, LCP complementarity "
+              f"{s['lcp']['complementarity']:.1e}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("submodel", help="flexible sub-model: FE cone contact + rotational "
+                       "dynamics (docs/submodel.md)")
+    add_condition_options(p)
+    p.add_argument("--initial-force-N", dest="initial_force_N", type=float,
+                   help="fork force at t = 0, N (default: catalog, 0)")
+    p.add_argument("--alpha-deg", dest="alpha_deg", type=float,
+                   help="nominal cone half-angle, deg (default: catalog)")
+    p.add_argument("--tolerance", choices=TOLERANCES, default="nominal",
+                   help="cone-angle tolerance case (thesis 4.2.4)")
+    p.add_argument("--tolerance-deg", dest="tolerance_deg", type=float,
+                   help="half-angle tolerance, deg (default: catalog cone_half_angle_tolerance)")
+    p.add_argument("--size-mm", dest="size_mm", type=float,
+                   help="element size of the parts, mm (default: catalog submodel_mesh_size)")
+    p.add_argument("--detail", choices=DETAILS, default="axisym", help="geometric detail")
+    p.add_argument("--keying", action="append", metavar="PART=SIDE",
+                   help="side a cone member is keyed to (input|output); repeatable")
+    p.add_argument("--oil-film", dest="oil_film", action="store_true",
+                   help="squeeze-film approach before solid contact (off as in the thesis)")
+    p.add_argument("--friction-coupling", dest="friction_coupling", action="store_true",
+                   help="include the friction traction in the normal contact problem")
+    p.add_argument("--steps", type=int, default=24, help="contact solves over the force ramp")
+    p.add_argument("--out", help="folder for the summary JSON, histories CSV, pressure VTU/PNG")
+    p.set_defaults(func=_run)
