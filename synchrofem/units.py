@@ -13,6 +13,7 @@ TO_SI = {
     "m": 1.0, "mm": 1e-3, "um": 1e-6,
     "rad": 1.0, "deg": DEG_TO_RAD,
     "s": 1.0, "ms": 1e-3,
+    "m/s": 1.0, "mm/s": 1e-3,
     "rpm": RPM_TO_RAD_S, "rad/s": 1.0,
     "kg": 1.0, "g": 1e-3,
     "kg*m^2": 1.0, "kg*mm^2": 1e-6, "1e-3 kg*m^2": 1e-3,

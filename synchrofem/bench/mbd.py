@@ -1,0 +1,39 @@
+"""Benchmark: one SC-74 shift of the mechanism model, rigid and flexible (cone members
+condensed by the sub-model), wall and CPU time; the flexible one against the thesis's 16 days
+for its full flexible MBD model."""
+
+from __future__ import annotations
+
+import time
+
+from synchrofem.mechanism import from_catalog
+from synchrofem.mechanism import run as run_mechanism
+from synchrofem.mechanism.flexible import cone_laws
+
+THESIS_FULL_FLEXIBLE_S = 16 * 24 * 3600.0
+
+
+def _timed(fn):
+    w0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return out, time.perf_counter() - w0, time.process_time() - c0
+
+
+def run() -> list[dict]:
+    p = from_catalog("SC-74")
+    r, wall, cpu = _timed(lambda: run_mechanism(p))
+    rows = [{"name": "mechanism MBD, one SC-74 shift, rigid bodies", "value": wall, "unit": "s",
+             "cpu_s": cpu, "goal": "<= 2 s", "command": "python -m synchrofem.bench mbd",
+             "nfev": r.trajectory.solver["nfev"], "steps": r.trajectory.solver["samples"],
+             "sync_time_s": r.sync_time_s}]
+    pf = from_catalog("SC-74", bodies="flexible")
+    laws, wall_law, cpu_law = _timed(lambda: cone_laws(pf))     # sub-model build / cache
+    rf, wall_f, cpu_f = _timed(lambda: run_mechanism(pf, laws))
+    total = wall_law + wall_f
+    rows.append({"name": "mechanism MBD, one SC-74 shift, flexible cone members", "value": total,
+                 "unit": "s", "cpu_s": cpu_law + cpu_f, "cone_law_s": wall_law,
+                 "integration_s": wall_f, "goal": "<= 600 s",
+                 "thesis_full_flexible_s": THESIS_FULL_FLEXIBLE_S,
+                 "speed_ratio_vs_thesis": THESIS_FULL_FLEXIBLE_S / total,
+                 "command": "python -m synchrofem.bench mbd", "sync_time_s": rf.sync_time_s})
+    return rows

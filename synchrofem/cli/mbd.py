@@ -1,0 +1,105 @@
+"""``synchrofem mbd``: the multibody model of the whole mechanism with contact (docs/mbd.md)."""
+
+from __future__ import annotations
+
+import math
+import random
+from pathlib import Path
+
+from synchrofem.cli import number
+from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
+from synchrofem.mechanism import BODIES, TOLERANCES, from_catalog, run
+from synchrofem.mechanism import plot as mplot
+from synchrofem.mechanism.dof import report as dof_report
+from synchrofem.mechanism.flexible import cone_laws
+from synchrofem.mechanism.vtk import write_series
+from synchrofem.store import atomic_write_json, to_json
+from synchrofem.table import write_columns
+
+CHAMFER_DEG = number(0.0, 90.0, "deg", True, True)
+GAP_MM = number(0.0, None, "mm")
+EPS = number(0.0, None, "mm/s", True)
+
+
+def overrides(args) -> dict:
+    """MechanismParameters fields set on the command line."""
+    out = {}
+    if args.chamfer_angle_deg is not None:
+        out["chamfer_angle_rad"] = math.radians(args.chamfer_angle_deg)
+    if args.strut_lug_gap_mm is not None:
+        out["strut_lug_gap_m"] = args.strut_lug_gap_mm * 1e-3
+    if args.friction_eps_mm_s is not None:
+        out["friction_eps_m_s"] = args.friction_eps_mm_s * 1e-3
+    if args.dog_angle_seed is not None:
+        out["dog_start_rad"] = random.Random(args.dog_angle_seed).uniform(0.0, 2.0 * math.pi)
+    elif args.dog_angle_deg is not None:
+        out["dog_start_rad"] = math.radians(args.dog_angle_deg)
+    return out
+
+
+def write_outputs(result, out: Path, stem: str, frames: int) -> dict:
+    s = result.series
+    csv = write_columns(out / f"{stem}.csv", s)
+    title = (f"{result.params.synchronizer} ({result.params.bodies}, {result.params.tolerance}):"
+             f" t_s = {result.sync_time_s:.3f} s")
+    files = {"csv": str(csv),
+             "speeds_png": str(mplot.speeds_and_travel(s, result.phases, title,
+                                                       out / f"{stem}_speeds.png")),
+             "energy_png": str(mplot.energy_balance(s, title, out / f"{stem}_energy.png"))}
+    if frames > 0:
+        files["pvd"] = str(write_series(result, out / f"{stem}_vtk", frames))
+    return files
+
+
+def _run(args) -> int:
+    p = from_catalog(args.synchronizer, bodies=args.bodies, tolerance=args.tolerance,
+                     **condition_kwargs(args), **overrides(args))
+    laws = cone_laws(p) if p.bodies == "flexible" else None
+    r = run(p, laws)
+    summary = r.summary() | {"dof": dof_report(p.synchronizer, r.system)}
+    if args.out:
+        out = Path(args.out)
+        stem = f"mbd_{p.synchronizer}_{p.bodies}_{p.tolerance}"
+        summary["files"] = write_outputs(r, out, stem, args.frames)
+        atomic_write_json(out / f"{stem}.json", summary)
+    if args.json:
+        print(to_json(summary))
+    else:
+        d = summary["dof"]
+        print(f"{p.synchronizer} ({p.bodies}, {p.tolerance}): status {r.status}, "
+              f"sync_time_s = {r.sync_time_s:.4f} s, energy balance error "
+              f"{r.trajectory.energy_balance_error:.2e}, max cone pressure "
+              f"{r.max_contact_pressure_MPa:.2f} MPa, F_err slope "
+              f"{r.f_err_fit['slope_per_s']:.3g} 1/s")
+        print("phases: " + ", ".join(f"{q['phase']}: {q['start_s']:.4f}-{q['end_s']:.4f} s"
+                                     for q in r.phases))
+        print(f"DOF: Gruebler-Kutzbach {d['revolute_5']['gruebler_kutzbach']} (thesis "
+              f"{d['thesis']}; Table 3.4 as tabulated {d['table']['gruebler_kutzbach']}), "
+              f"mobility {d['revolute_5']['mobility']}, integrated coordinates "
+              f"{d['integrated_coordinates']}")
+        print(f"{len(r.events)} contact events; wall {r.trajectory.solver}")
+    return 0
+
+
+def register(sub) -> None:
+    p = sub.add_parser("mbd", help="multibody model of the whole mechanism with contact")
+    add_condition_options(p)
+    p.add_argument("--bodies", choices=BODIES, default="rigid",
+                   help="rigid bodies, or flexible cone members (condensed FE, sub-model)")
+    p.add_argument("--tolerance", choices=TOLERANCES, default="nominal",
+                   help="cone-angle tolerance case (thesis 4.2.4)")
+    p.add_argument("--out", help="output folder: histories CSV, figures, ParaView series")
+    p.add_argument("--frames", type=int, default=40,
+                   help="ParaView frames written with --out (0: none)")
+    p.add_argument("--chamfer-angle-deg", dest="chamfer_angle_deg", type=CHAMFER_DEG,
+                   help="blocker / dog chamfer angle from the axis, deg, in (0, 90)")
+    p.add_argument("--strut-lug-gap-mm", dest="strut_lug_gap_mm", type=GAP_MM,
+                   help="neutral gap between strut ends and ring lugs, mm")
+    p.add_argument("--friction-eps-mm-s", dest="friction_eps_mm_s", type=EPS,
+                   help="velocity scale of the regularized Coulomb law, mm/s (> 0)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--dog-angle-deg", dest="dog_angle_deg", type=float,
+                   help="start angle of the dog teeth relative to the sleeve teeth, deg")
+    g.add_argument("--dog-angle-seed", dest="dog_angle_seed", type=int,
+                   help="draw the dog start angle at random with this seed")
+    p.set_defaults(func=_run)

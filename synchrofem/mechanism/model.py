@@ -1,0 +1,282 @@
+"""The synchronizer mechanism as a :class:`synchrofem.multibody.system.System`: bodies, their
+generalized coordinates and every force and contact element (docs/mbd.md, "Model").
+
+Frame: the hub frame, turning with the hub at the constant input speed (the rig's motor
+holds it). For bodies that translate along and turn about the shaft axis, the equations of
+motion in relative coordinates are those of an inertial frame (uniform rotation about the
+common axis: no Euler force, the Coriolis force does no work and, on an axisymmetric body, has
+no resultant); only the detent balls, which move radially, feel the centrifugal force
+m omega^2 r (a spring of negative stiffness, :class:`~synchrofem.multibody.elements.Spring`).
+
+Coordinates (rigid bodies; n = number of cones):
+
+=====================  ==========================================================
+``x_fork``             shift fork (the Table 3.1 force ramp acts on it)
+``x_sleeve``           sleeve travel; ``th_sleeve`` its turn within the spline backlash
+``x_strut<k>``         strut k (axial, in its hub slot; turns with the hub)
+``y_ball<k>``          ball k, radial, in its strut's seat (moves axially with the strut)
+``x_ring<k>``          ring k axial (k = 1..n)
+``th_ring1``           ring 1 turn within its lug window (rings keyed to the input side
+                       turn with it)
+``th_output``          output side: applied inertia + the members keyed to it
+=====================  ==========================================================
+
+The hub is the frame (speed-controlled); the clutch body is held axially and turns with the
+output (or, where a keying assumption puts its cone on the input side, with ring 1).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from synchrofem.errors import InputError
+from synchrofem.mechanism.cone import ConeLaw, rigid_contact
+from synchrofem.mechanism.params import MechanismParameters
+from synchrofem.multibody.elements import Actuator, ConstantTorque, Contact, Spring
+from synchrofem.multibody.geometry import CirclePolyline, ConvexPolygons, LinearGap
+from synchrofem.multibody.laws import Friction, Penalty
+from synchrofem.multibody.system import System, SystemBuilder
+
+
+def fork_force(p: MechanismParameters):
+    """F(t) = F0 + (F_max - F0) min(t / T, 1) (Table 3.1 ramp)."""
+    def f(t):
+        if p.ramp_s <= 0 or t >= p.ramp_s:
+            return p.force_N
+        return p.initial_force_N + (p.force_N - p.initial_force_N) * max(t, 0.0) / p.ramp_s
+    return f
+
+
+def _ccw(v):
+    v = np.asarray(v, float)
+    area2 = np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+    return v if area2 > 0 else v[::-1]
+
+
+def roof_tooth(apex_x: float, centre_s: float, thickness: float, length: float,
+               beta: float, facing: int, back_roof: bool = False) -> np.ndarray:
+    """Outline (x, s) of a straight tooth with a roof chamfer (faces at beta from the axis),
+    apex at (apex_x, centre_s), the tooth body extending ``length`` on the side opposite to
+    ``facing`` (+1: the roof faces +x)."""
+    h = 0.5 * thickness
+    d = h / math.tan(beta)
+    back = apex_x - facing * length
+    pts = [(apex_x, centre_s), (apex_x - facing * d, centre_s + h)]
+    if back_roof:
+        pts += [(back + facing * d, centre_s + h), (back, centre_s),
+                (back + facing * d, centre_s - h)]
+    else:
+        pts += [(back, centre_s + h), (back, centre_s - h)]
+    pts.append((apex_x - facing * d, centre_s - h))
+    return _ccw(pts)
+
+
+def per_tooth(row: Penalty, n: int) -> Penalty:
+    """The law of one of the ``n`` tooth pairs of a row whose total law is ``row``."""
+    return Penalty(row.stiffness_N_m / n, row.damping_Ns_m / n)
+
+
+def _damping(zeta: float, k: float, a: np.ndarray, idx, M_inv_diag) -> float:
+    """c = 2 zeta sqrt(k m_eff), 1/m_eff = sum a_i^2 / m_i (diagonal mass)."""
+    inv = float(np.sum(np.asarray(a) ** 2 * M_inv_diag[np.asarray(idx)]))
+    return 2.0 * zeta * math.sqrt(k / inv) if inv > 0 else 0.0
+
+
+def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) -> System:
+    """The mechanism's system. ``cone_laws`` (one per face): condensed elastic cone laws
+    (flexible cones); None: rigid cones with the penalty ``cone_penalty_N_m``."""
+    if cone_laws is not None and len(cone_laws) != p.n_cones:
+        raise InputError("cone_laws", f"needs {p.n_cones} laws, got {len(cone_laws)}")
+    b = SystemBuilder()
+    b.rigid("fork", {"x_fork": p.fork_mass_kg})
+    b.rigid("sleeve", {"x_sleeve": p.sleeve_mass_kg,
+                       "th_sleeve": p.sleeve_inertia_kgm2})
+    groups = strut_groups(p)
+    for k, m in groups:
+        b.rigid(f"strut{k}", {f"x_strut{k}": m * p.strut_mass_kg})
+        b.rigid(f"ball{k}", {f"x_strut{k}": m * p.ball_mass_kg, f"y_ball{k}": m * p.ball_mass_kg})
+    b.rigid("ring1", {"x_ring1": p.ring_masses_kg[0], "th_ring1": p.ring1_inertia_kgm2})
+    for k in range(2, p.n_cones + 1):
+        b.rigid(f"ring{k}", {f"x_ring{k}": p.ring_masses_kg[k - 1]})
+    b.rigid("output", {"th_output": p.output_inertia_kgm2})
+    names = b._names
+    ix = {n: i for i, n in enumerate(names)}
+    # diagonal of M^-1 for the damping coefficients (M is diagonal for the rigid model)
+    masses = {}
+    for cols, m in b._mass:
+        for c, v in zip(cols, np.diag(m)):
+            masses[c] = masses.get(c, 0.0) + float(v)
+    minv = np.array([1.0 / masses[i] for i in range(len(names))])
+    zeta = p.contact_damping_ratio
+
+    def penalty(k, a, idx, z=zeta):
+        return Penalty(k, _damping(z, k, a, idx, minv))
+
+    # -- fork ----------------------------------------------------------------------------------
+    b.add(Actuator("fork_force", np.array([ix["x_fork"]]), np.array([1.0]), fork_force(p)))
+    half = 0.5 * p.fork_clearance_m
+    for name, sign in (("fork_front", 1.0), ("fork_rear", -1.0)):
+        idx = [ix["x_sleeve"], ix["x_fork"]]
+        a = np.array([sign, -sign])
+        b.add(Contact(name, LinearGap(idx, a, half),
+                      penalty(p.fork_stiffness_N_m, a, idx, p.fork_damping_ratio)))
+    # -- detents -----------------------------------------------------------------------------
+    theta = p.detent_ramp_angle_rad
+    half_v = 0.5 * math.pi - theta                 # V half-angle from the radial direction
+    h = (p.groove_vertex_radius_m - p.land_radius_m) * math.tan(half_v)
+    big = 10.0 * max(p.end_stop_m, 0.02)
+    chains = {"flank_front": np.array([(big, p.land_radius_m), (h, p.land_radius_m),
+                                       (0.0, p.groove_vertex_radius_m)]),
+              "flank_rear": np.array([(0.0, p.groove_vertex_radius_m), (-h, p.land_radius_m),
+                                      (-big, p.land_radius_m)])}
+    w_in = p.input_speed_rad_s
+    for k, m in groups:
+        idx = [ix[f"x_strut{k}"], ix["x_sleeve"], ix[f"y_ball{k}"]]
+        for side, chain in chains.items():
+            geo = CirclePolyline(idx, [[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
+                                 [0.0, p.ball_centre_radius_m], p.ball_radius_m, chain)
+            sgn = 1.0 if side == "flank_front" else -1.0
+            a_flank = np.array([-sgn * math.sin(theta), sgn * math.sin(theta),
+                                -math.cos(theta)])
+            b.add(Contact(f"detent{k}_{side}", geo,
+                          penalty(m * p.ball_stiffness_N_m, a_flank, idx),
+                          Friction(p.detent_mu, p.friction_eps_m_s)))
+        iy = np.array([ix[f"y_ball{k}"]])
+        b.add(Spring(f"detent_spring{k}", iy, np.array([1.0]), m * p.spring_stiffness_N_m,
+                     m * p.spring_preload_N, -p.groove_clearance_m))
+        mw2 = m * p.ball_mass_kg * w_in ** 2
+        b.add(Spring(f"centrifugal_ball{k}", iy, np.array([1.0]), -mw2,
+                     mw2 * p.ball_centre_radius_m, 0.0))
+    # -- struts on the ring lugs, ring lug window, sleeve spline ---------------------------------
+    for k, m in groups:
+        idx = [ix[f"x_strut{k}"], ix["x_ring1"], ix["th_ring1"]]
+        a = np.array([-1.0, 1.0, 0.0])
+        b.add(Contact(f"strut{k}_lug", LinearGap(idx, a, p.strut_lug_gap_m,
+                                                 [[0.0], [0.0], [p.lug_radius_m]]),
+                      penalty(m * p.penalty_N_m / p.n_struts, a, idx),
+                      Friction(p.lug_mu, p.friction_eps_m_s)))
+    for name, sign in (("lug_window_pos", 1.0), ("lug_window_neg", -1.0)):
+        idx = [ix["th_ring1"], ix["x_ring1"]]
+        a = np.array([-sign * p.lug_radius_m, 0.0])
+        b.add(Contact(name, LinearGap(idx, a, p.lug_radius_m * p.lug_window_rad,
+                                      [[0.0], [1.0]]),
+                      penalty(p.penalty_N_m, a, idx), Friction(p.lug_mu, p.friction_eps_m_s)))
+    r_b = p.pitch_radius_m
+    phi_b = 0.5 * p.spline_backlash_m / r_b
+    for name, sign in (("spline_pos", 1.0), ("spline_neg", -1.0)):
+        idx = [ix["th_sleeve"], ix["x_sleeve"]]
+        a = np.array([-sign * r_b, 0.0])
+        b.add(Contact(name, LinearGap(idx, a, r_b * phi_b, [[0.0], [1.0]]),
+                      penalty(p.penalty_N_m, a, idx), Friction(p.spline_mu, p.friction_eps_m_s)))
+    # -- tooth rows: sleeve on the blocker chamfers and on the dog chamfers ----------------------
+    beta = p.chamfer_angle_rad
+    sleeve_tooth = roof_tooth(p.sleeve_apex_x_m, 0.0, p.sleeve_tooth_m,
+                              2.0 * p.sleeve_apex_x_m, beta, +1, back_roof=True)
+    n_dir = np.array([math.sin(beta), math.cos(beta)])   # chamfer normal (x, s)
+    pitch = p.pitch_m
+    idx = [ix["x_sleeve"], ix["th_sleeve"], ix["x_ring1"], ix["th_ring1"]]
+    B = [[1.0, 0.0, -1.0, 0.0], [0.0, r_b, 0.0, -r_b]]
+    a_rep = np.array(B).T @ n_dir
+    for name, s_c in (("blocker_neg", -0.5 * pitch), ("blocker_pos", 0.5 * pitch)):
+        tooth = roof_tooth(p.ring_apex_x_m, s_c, p.ring_tooth_m, p.ring_tooth_length_m,
+                           beta, -1)
+        geo = ConvexPolygons(idx, B, [0.0, 0.0], tooth, sleeve_tooth)
+        b.add(Contact(name, geo, per_tooth(penalty(p.penalty_N_m, a_rep, idx), p.n_teeth),
+                      Friction(p.chamfer_mu, p.friction_eps_m_s), count=p.n_teeth))
+    idx = [ix["x_sleeve"], ix["th_sleeve"], ix["th_output"]]
+    B = [[1.0, 0.0, 0.0], [0.0, r_b, -r_b]]
+    a_rep = np.array(B).T @ n_dir
+    for name, s_c in (("dog_a", -0.5 * pitch), ("dog_b", 0.5 * pitch), ("dog_c", 1.5 * pitch)):
+        tooth = roof_tooth(p.dog_apex_x_m, s_c, p.dog_tooth_m, p.dog_tooth_length_m, beta, -1)
+        geo = ConvexPolygons(idx, B, [0.0, -r_b * p.dog_start_rad], tooth, sleeve_tooth,
+                             period=pitch)
+        b.add(Contact(name, geo, per_tooth(penalty(p.penalty_N_m, a_rep, idx), p.n_teeth),
+                      Friction(p.chamfer_mu, p.friction_eps_m_s), count=p.n_teeth))
+    # -- cones ---------------------------------------------------------------------------------
+    for k in range(1, p.n_cones + 1):
+        _add_cone(b, p, k, ix, minv, None if cone_laws is None else cone_laws[k - 1])
+    # -- end stop and drag -----------------------------------------------------------------------
+    idx = [ix["x_sleeve"]]
+    a = np.array([-1.0])
+    b.add(Contact("end_stop", LinearGap(idx, a, p.end_stop_m), penalty(p.penalty_N_m, a, idx)))
+    if p.drag_side == "output" and p.drag_Nm != 0.0:
+        b.add(ConstantTorque("drag", np.array([ix["th_output"]]), np.array([1.0]), p.drag_Nm,
+                             p.friction_eps_m_s / p.cone_radii_m[0], offset=w_in))
+    return b.build()
+
+
+def strut_groups(p: MechanismParameters) -> list[tuple[int, int]]:
+    """(label, multiplicity) of the modelled struts: one representative strut (and ball)
+    standing for all ``n_struts`` when ``symmetric_struts`` (they are identical and loaded
+    identically by the axisymmetric mechanism, so their motions are equal), else each."""
+    if p.symmetric_struts:
+        return [(1, p.n_struts)]
+    return [(k, 1) for k in range(1, p.n_struts + 1)]
+
+
+def rotation_coordinate(p: MechanismParameters, member: int) -> str | None:
+    """Coordinate of the rotation of cone member ``member`` (1..n rings, n+1 the clutch-body
+    cone). A member keyed to the input side is keyed to the blocker ring (it turns with ring 1,
+    as the inner ring of a multi-cone set: the sub-model's keying assumptions)."""
+    if member == 1:
+        return "th_ring1"
+    side = p.ring_sides[member - 1] if member <= p.n_cones else p.clutch_body_side
+    return "th_ring1" if side == "input" else "th_output"
+
+
+def _add_cone(b: SystemBuilder, p: MechanismParameters, k: int, ix, minv, law) -> None:
+    """Face k: ring k's inner cone on member k+1's outer cone. Axial penetration
+    p = x_k - x_{k+1} - gap (x of the clutch body = 0)."""
+    alpha = p.half_angle_rad
+    R = p.cone_radii_m[k - 1]
+    coords = [f"x_ring{k}"] + ([f"x_ring{k + 1}"] if k < p.n_cones else [])
+    axial = {ix[c]: (-1.0 if i == 0 else 1.0) for i, c in enumerate(coords)}
+    rot = {}
+    for member, sign in ((k, 1.0), (k + 1, -1.0)):
+        c = rotation_coordinate(p, member)
+        if c is not None:
+            rot[ix[c]] = rot.get(ix[c], 0.0) + sign
+    idx = sorted(set(axial) | set(rot))
+    pos = {i: j for j, i in enumerate(idx)}
+    a = np.zeros(len(idx))
+    w = np.zeros((len(idx), 2))
+    for i, s in axial.items():
+        a[pos[i]] = s
+        w[pos[i], 1] = -s / math.cos(alpha)          # generatrix slip of ring k rel. k+1
+    for i, s in rot.items():
+        w[pos[i], 0] = s * R                          # circumferential slip at R
+    fr = Friction(p.mu, p.friction_eps_m_s)
+    if law is None:
+        r_c, alpha_n, touch = rigid_contact(R, alpha, p.face_width_m, p.tolerance,
+                                            p.tolerance_rad)
+        geo = LinearGap(np.array(idx), a, p.cone_gap_m - touch, w)
+        arm, scale = r_c / R, 1.0 / math.sin(alpha_n)
+        law_n = Penalty(p.cone_penalty_N_m, _damping(p.contact_damping_ratio,
+                                                     p.cone_penalty_N_m, a, idx, minv))
+        b.add(Contact(f"cone{k}", geo, law_n, fr, friction_scale=lambda _p, s=scale: s,
+                      arm=lambda _p, f=arm: f))
+    else:
+        geo = LinearGap(np.array(idx), a, p.cone_gap_m - law.touch_m, w)
+        c = _damping(p.contact_damping_ratio, law.axial_stiffness_N_m, a, idx, minv)
+        b.add(Contact(f"cone{k}", geo, law.law(c), fr, friction_scale=law.normal_per_axial,
+                      arm=law.arm))
+
+
+def ball_rest_offset(p: MechanismParameters) -> float:
+    """Radial ball position (from its meshed centre radius) at rest in the groove: touching
+    both flanks (the meshed groove clearance closed) plus the flank penetration that carries
+    the preload, F0 = 2 k_c pen cos(theta), pen = dy cos(theta)."""
+    c = math.cos(p.detent_ramp_angle_rad)
+    return p.groove_clearance_m + p.spring_preload_N / (2.0 * p.ball_stiffness_N_m * c * c)
+
+
+def initial_state(p: MechanismParameters, system: System) -> tuple[np.ndarray, np.ndarray]:
+    q0 = np.zeros(system.n)
+    v0 = np.zeros(system.n)
+    y0 = ball_rest_offset(p)
+    for k, _ in strut_groups(p):
+        q0[system.index(f"y_ball{k}")] = y0
+    v0[system.index("th_output")] = p.delta_omega_rad_s
+    return q0, v0

@@ -1,0 +1,352 @@
+"""Parameters of the mechanism model, in SI, from the catalog and from the geometry parameters
+every mesh is built from (:mod:`synchrofem.mesh.params`).
+
+Where each value comes from (docs/mbd.md, "Model"):
+
+* operating conditions: :func:`synchrofem.conditions.resolve` (Table 3.1 + overrides, the drag
+  convention: ``drag_Nm`` brakes ``drag_side``);
+* masses and polar inertias: Table 3.3 (catalog parts; the ball: a steel sphere of the meshed
+  ball radius); the fork: ``fork_mass`` (mbd.toml);
+* geometry, all from :func:`synchrofem.mesh.params.layout` and the part parameters of the same
+  module, in the neutral assembly (ring k shifted by -(n - k + 1) cone gaps, sleeve centred):
+  tooth count, pitch radius r_st, tooth thicknesses (sleeve / hub / dog ``t_spline``, blocker
+  ``t_ring``), chamfer angle beta, sleeve half width (sleeve tooth apex), ring front face
+  (blocker roof apex), blocker length, dog apex and length, detent ball radius and centre
+  radius, groove vertex radius and flank angle, strut end -> lug gap, lug width and slot
+  width (the ring's angular window), cone radii, half-angle, gap and face width, the engaged
+  sleeve position (end stop), fork groove width;
+* contact numerics and the fork: mbd.toml.
+
+:func:`phase_model_equivalent` changes the gaps, window and travels to those the phase model
+(:mod:`synchrofem.shift`) assumes, for the verification limit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from synchrofem import catalog
+from synchrofem.conditions import resolve
+from synchrofem.errors import InputError, require_positive, warn
+from synchrofem.mesh import params as mesh_params
+from synchrofem.units import RPM_TO_RAD_S
+
+BODIES = ("rigid", "flexible")
+TOLERANCES = ("nominal", "CBRmin-Ringmax", "CBRmax-Ringmin")
+STEEL_DENSITY_KEY = "steel"
+POINT_BALL_M = 2e-5
+
+
+@dataclass(frozen=True)
+class MechanismParameters:
+    synchronizer: str
+    # operating conditions
+    mu: float
+    force_N: float
+    ramp_s: float
+    initial_force_N: float
+    input_speed_rad_s: float
+    delta_omega_rad_s: float
+    applied_inertia_kgm2: float
+    drag_Nm: float
+    drag_side: str
+    # masses and inertias
+    fork_mass_kg: float
+    sleeve_mass_kg: float
+    sleeve_inertia_kgm2: float
+    strut_mass_kg: float
+    ball_mass_kg: float
+    ring_masses_kg: tuple[float, ...]
+    ring_inertias_kgm2: tuple[float, ...]
+    clutch_body_inertia_kgm2: float
+    ring_sides: tuple[str, ...]          # "input" | "output" per ring (ring1 always input)
+    clutch_body_side: str
+    n_struts: int
+    # cones (interface k: ring k inner / ring k+1 or clutch body outer)
+    cone_radii_m: tuple[float, ...]
+    half_angle_rad: float
+    cone_gap_m: float
+    face_width_m: float
+    tolerance: str
+    tolerance_rad: float
+    # detent
+    ball_radius_m: float
+    ball_centre_radius_m: float
+    groove_vertex_radius_m: float
+    land_radius_m: float
+    detent_ramp_angle_rad: float
+    detent_mu: float
+    spring_stiffness_N_m: float
+    spring_preload_N: float
+    groove_clearance_m: float
+    # struts and lugs
+    strut_lug_gap_m: float
+    lug_radius_m: float
+    lug_window_rad: float               # ring 1 turns +- this relative to the hub
+    lug_mu: float
+    # teeth
+    n_teeth: int
+    pitch_radius_m: float
+    chamfer_angle_rad: float
+    chamfer_mu: float
+    sleeve_tooth_m: float
+    ring_tooth_m: float
+    dog_tooth_m: float
+    sleeve_apex_x_m: float              # sleeve tooth apex (neutral, sleeve at 0)
+    ring_apex_x_m: float                # blocker roof apex (neutral)
+    ring_tooth_length_m: float
+    dog_apex_x_m: float
+    dog_tooth_length_m: float
+    dog_start_rad: float                # dog teeth rotated by this from their mesh position
+    spline_backlash_m: float
+    spline_mu: float
+    end_stop_m: float                   # sleeve travel to its end stop
+    # fork
+    fork_clearance_m: float
+    fork_stiffness_N_m: float
+    fork_damping_ratio: float
+    # contact numerics
+    penalty_N_m: float
+    cone_penalty_N_m: float
+    ball_stiffness_N_m: float
+    contact_damping_ratio: float
+    friction_eps_m_s: float
+    # model
+    bodies: str = "rigid"
+    symmetric_struts: bool = True
+    t_max_s: float = 3.0
+    info: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def n_cones(self) -> int:
+        return len(self.cone_radii_m)
+
+    @property
+    def pitch_m(self) -> float:
+        return 2.0 * math.pi * self.pitch_radius_m / self.n_teeth
+
+    @property
+    def output_inertia_kgm2(self) -> float:
+        """Polar inertia that turns with the output: applied inertia + output-side members."""
+        j = self.applied_inertia_kgm2
+        j += self.clutch_body_inertia_kgm2 if self.clutch_body_side == "output" else 0.0
+        return j + sum(ji for ji, s in zip(self.ring_inertias_kgm2[1:], self.ring_sides[1:])
+                       if s == "output")
+
+    @property
+    def ring1_inertia_kgm2(self) -> float:
+        """Ring 1 + the members keyed to it (input side)."""
+        j = self.ring_inertias_kgm2[0] + sum(
+            ji for ji, s in zip(self.ring_inertias_kgm2[1:], self.ring_sides[1:])
+            if s == "input")
+        return j + (self.clutch_body_inertia_kgm2 if self.clutch_body_side == "input" else 0.0)
+
+    def with_(self, **changes) -> "MechanismParameters":
+        return validate(replace(self, **changes))
+
+
+def validate(p: MechanismParameters) -> MechanismParameters:
+    if p.bodies not in BODIES:
+        raise InputError("bodies", f"must be one of {BODIES}, got {p.bodies!r}")
+    if p.tolerance not in TOLERANCES:
+        raise InputError("tolerance", f"must be one of {TOLERANCES}, got {p.tolerance!r}")
+    if not 0.0 < p.chamfer_angle_rad < math.pi / 2:
+        raise InputError("chamfer_angle_deg", f"must be in (0, 90) deg, got "
+                         f"{math.degrees(p.chamfer_angle_rad):.4g}")
+    if p.chamfer_mu * math.tan(p.chamfer_angle_rad) >= 1.0:
+        raise InputError("chamfer_mu", "mu_b * tan(beta) must be < 1 (chamfer self-locks)")
+    if not 0.0 < p.detent_ramp_angle_rad < math.pi / 2:
+        raise InputError("detent_ramp_angle_deg", f"must be in (0, 90) deg, got "
+                         f"{math.degrees(p.detent_ramp_angle_rad):.4g}")
+    for name in ("fork_mass_kg", "sleeve_mass_kg", "strut_mass_kg", "ball_mass_kg",
+                 "penalty_N_m", "cone_penalty_N_m", "ball_stiffness_N_m", "friction_eps_m_s",
+                 "fork_stiffness_N_m", "t_max_s", "pitch_radius_m"):
+        require_positive(name, getattr(p, name))
+    for name in ("cone_gap_m", "strut_lug_gap_m", "fork_clearance_m", "spline_backlash_m"):
+        if getattr(p, name) < 0:
+            raise InputError(name, f"must be >= 0, got {getattr(p, name):g}")
+    # a clearance that never closes: the sleeve's travel to its end stop must reach every gap
+    chamfer_gap = p.ring_apex_x_m - p.sleeve_apex_x_m
+    checks = {"strut_lug_gap_m": p.strut_lug_gap_m + p.n_cones * p.cone_gap_m,
+              "ring_apex_x_m": chamfer_gap, "dog_apex_x_m": p.dog_apex_x_m - p.sleeve_apex_x_m}
+    for name, need in checks.items():
+        if not 0 <= need < p.end_stop_m:
+            raise InputError(name, f"the clearance {need * 1e3:.3g} mm never closes: it must be "
+                             f"in [0, {p.end_stop_m * 1e3:.3g}) mm, the sleeve's travel to its "
+                             "end stop")
+    e = 0.5 * p.pitch_m - p.lug_window_rad * p.pitch_radius_m
+    e_end = 0.5 * (p.sleeve_tooth_m + p.ring_tooth_m)
+    if not 0.0 < e < e_end:
+        warn(f"the ring's indexing window ({p.lug_window_rad * p.pitch_radius_m * 1e3:.3g} mm at "
+             f"the pitch radius) puts the sleeve tooth apex {e * 1e3:.3g} mm from the blocker "
+             f"apex, outside (0, {e_end * 1e3:.3g}) mm: the sleeve does not land on the chamfer "
+             "that turns the ring back (it meets the chamfer that turns the ring into its lug "
+             "wall, or misses the ring tooth); the lug width follows from blocker_chamfer_depth "
+             "(synchrofem.mesh.params.lug_width)")
+    return p
+
+
+def _ball_mass(syn, radius: float) -> float:
+    rho = syn.materials[STEEL_DENSITY_KEY].density_kg_m3
+    return rho * 4.0 / 3.0 * math.pi * radius ** 3
+
+
+def from_catalog(synchronizer: str = "SC-74", *, bodies: str = "rigid",
+                 tolerance: str = "nominal", mu=None, force_N=None, ramp_s=None,
+                 inertia_kgm2=None, delta_omega_rpm=None, drag_Nm=None, drag_side=None,
+                 initial_force_N=None, half_angle_rad=None, **fields) -> MechanismParameters:
+    """Parameters of one catalog synchronizer at its Table 3.1 conditions (overrides as in
+    :func:`synchrofem.conditions.resolve`; ``fields`` set any other field)."""
+    c = resolve(synchronizer, mu=mu, force_N=force_N, ramp_s=ramp_s, inertia_kgm2=inertia_kgm2,
+                delta_omega_rpm=delta_omega_rpm, drag_Nm=drag_Nm, drag_side=drag_side,
+                initial_force_N=initial_force_N, half_angle_rad=half_angle_rad,
+                warn_self_locking=False).scalar()
+    syn = catalog.load(synchronizer)
+    a = syn.a
+    L = mesh_params.layout(syn)
+    nc = syn.n_cones
+    ring1 = mesh_params.ring_params(syn, 1, L)
+    hub = mesh_params.hub_params(syn, L)
+    sleeve = mesh_params.sleeve_params(syn, L)
+    cb = mesh_params.clutch_body_params(syn, L)
+    lugs = ring1.lugs
+    if lugs is None:
+        raise InputError("ring_lug_strut_gap", f"{synchronizer}: the ring has no indexing lugs")
+    lug_r = 0.5 * (lugs.r_lo_m + lugs.r_hi_m)
+    window = 0.5 * (hub.slot_width_m - lugs.width_m) / lug_r
+    # strut end -> lug: the lug length leaves ring_lug_strut_gap (neutral, cones open)
+    lug_gap = a("ring_lug_strut_gap")
+    engaged = cb.x_dog_m + a("dog_engagement_ratio") * cb.dog_length_m - L.sleeve_width / 2
+    sides, cb_side = ["input"], "output"
+    for k in range(2, nc + 1):
+        sides.append("output" if a(f"keying_ring{k}") > 0 else "input")
+    if "keying_clutch_body" in syn.assumptions:
+        cb_side = "output" if a("keying_clutch_body") > 0 else "input"
+    rings = [syn.part(f"ring{k}") for k in range(1, nc + 1)]
+    p = MechanismParameters(
+        synchronizer=syn.name, mu=c.mu, force_N=c.force_N, ramp_s=c.ramp_s,
+        initial_force_N=c.initial_force_N,
+        input_speed_rad_s=syn.test.input_speed_rpm * RPM_TO_RAD_S,
+        delta_omega_rad_s=float(c.delta_omega_rad_s), applied_inertia_kgm2=c.inertia_kgm2,
+        drag_Nm=c.drag_Nm, drag_side=c.drag_side,
+        fork_mass_kg=a("fork_mass"), sleeve_mass_kg=syn.part("sleeve").mass_kg,
+        sleeve_inertia_kgm2=syn.part("sleeve").inertia_kgm2[0],
+        strut_mass_kg=syn.part("detent").mass_kg, ball_mass_kg=_ball_mass(syn, L.ball_radius),
+        ring_masses_kg=tuple(r.mass_kg for r in rings),
+        ring_inertias_kgm2=tuple(r.inertia_kgm2[0] for r in rings),
+        clutch_body_inertia_kgm2=syn.part("clutch_body").inertia_kgm2[0],
+        ring_sides=tuple(sides), clutch_body_side=cb_side, n_struts=syn.n_strut_detents,
+        cone_radii_m=tuple(cn.mean_radius_m for cn in syn.cones),
+        half_angle_rad=c.half_angle_rad, cone_gap_m=L.cone_gap,
+        face_width_m=a("cone_face_width"), tolerance=tolerance,
+        tolerance_rad=a("cone_half_angle_tolerance") if tolerance != "nominal" else 0.0,
+        ball_radius_m=L.ball_radius, ball_centre_radius_m=L.ball_r,
+        groove_vertex_radius_m=sleeve.groove_vertex_r_m, land_radius_m=L.r_st,
+        detent_ramp_angle_rad=a("detent_ramp_angle"),
+        detent_mu=a("detent_friction_coefficient"),
+        spring_stiffness_N_m=a("detent_spring_stiffness"),
+        spring_preload_N=a("detent_spring_preload"),
+        groove_clearance_m=a("detent_groove_clearance"),
+        strut_lug_gap_m=lug_gap, lug_radius_m=lug_r, lug_window_rad=window,
+        lug_mu=a("blocker_friction_coefficient"),
+        n_teeth=L.n_teeth, pitch_radius_m=a("blocker_pitch_radius"), chamfer_angle_rad=L.chamfer,
+        chamfer_mu=a("blocker_friction_coefficient"), sleeve_tooth_m=L.t_spline,
+        ring_tooth_m=L.t_ring, dog_tooth_m=L.t_spline,
+        sleeve_apex_x_m=L.sleeve_width / 2, ring_apex_x_m=ring1.x_front_m - nc * L.cone_gap,
+        ring_tooth_length_m=ring1.blocker.length_m, dog_apex_x_m=cb.x_dog_m,
+        dog_tooth_length_m=cb.x_back_m - cb.x_dog_m, dog_start_rad=a("dog_start_angle"),
+        spline_backlash_m=a("spline_backlash"), spline_mu=a("spline_friction_coefficient"),
+        end_stop_m=engaged,
+        fork_clearance_m=a("fork_pad_clearance"),
+        fork_stiffness_N_m=a("fork_compliance_stiffness"),
+        fork_damping_ratio=a("fork_damping_ratio"),
+        penalty_N_m=a("contact_penalty_stiffness"), cone_penalty_N_m=a("cone_penalty_stiffness"),
+        ball_stiffness_N_m=a("detent_ball_contact_stiffness"),
+        contact_damping_ratio=a("contact_damping_ratio"),
+        friction_eps_m_s=a("friction_velocity_scale"), bodies=bodies,
+        info={"lug_width_m": lugs.width_m, "slot_width_m": hub.slot_width_m,
+              "fork_groove_width_m": a("fork_groove_width"),
+              "sleeve_width_m": L.sleeve_width})
+    if fields:
+        unknown = set(fields) - set(MechanismParameters.__dataclass_fields__)
+        if unknown:
+            raise InputError("fields", f"unknown parameter(s) {sorted(unknown)}")
+        p = replace(p, **fields)
+    return validate(p)
+
+
+def _landing(p: MechanismParameters, depth_m: float) -> float:
+    """Arc distance e from the blocker apex where the sleeve apex lands so that it slides
+    ``depth_m`` down the chamfer before it passes: e = e_end - depth tan(beta),
+    e_end = (t_sleeve + t_ring) / 2 (docstring of :func:`shift_gaps`)."""
+    return 0.5 * (p.sleeve_tooth_m + p.ring_tooth_m) - depth_m * math.tan(p.chamfer_angle_rad)
+
+
+def shift_gaps(p: MechanismParameters, shift) -> MechanismParameters:
+    """``p`` with the axial gaps of the phase model's assumptions (catalog mechanism.toml, a
+    :class:`synchrofem.shift.ShiftParameters`) instead of the meshes': strut end -> ring gap
+    ``strut_ring_gap``, sleeve chamfer -> blocker chamfer travel ``sleeve_ring_chamfer_gap``
+    and turn-back travel ``blocker_chamfer_depth`` (which fixes the ring's indexing window).
+
+    Geometry of a chamfer landing: the sleeve apex meets a roof at a distance e (arc) from the
+    roof apex, where the face lies e / tan(beta) behind the apex; the sleeve passes the roof at
+    e_end = (t_sleeve + t_part) / 2, after a travel (e_end - e) / tan(beta)."""
+    tb = math.tan(p.chamfer_angle_rad)
+    e0 = _landing(p, shift.blocker_chamfer_depth_m)
+    window = (0.5 * p.pitch_m - e0) / p.pitch_radius_m
+    ring_apex = p.sleeve_apex_x_m + shift.sleeve_ring_chamfer_gap_m - e0 / tb
+    return p.with_(strut_lug_gap_m=shift.strut_ring_gap_m, lug_window_rad=window,
+                   ring_apex_x_m=ring_apex,
+                   ring_tooth_length_m=max(p.ring_tooth_length_m,
+                                           shift.blocker_chamfer_depth_m + 1e-3),
+                   info=p.info | {"gaps": "shift"})
+
+
+def phase_model_equivalent(p: MechanismParameters, shift, dog_landing_m: float | None = None
+                           ) -> MechanismParameters:
+    """``p`` with every assumption of the phase model (``shift`` built with
+    ``oil_film=False``): the gaps of :func:`shift_gaps`, its ring seat travel (cone gap), its
+    ring-to-dog travel, dog-chamfer travel and engagement depth, a fork that delivers the ramp
+    to the sleeve (no clearance, stiff, light), frictionless lug-slot and spline flanks (the
+    phase model has neither), and a detent ball shrunk to a point follower (radius
+    ``POINT_BALL_M``) whose centre starts ``detent_groove_depth`` inside the groove: the phase
+    model lifts the ball along the flank, dy/dx = tan(theta), by the full groove depth and then
+    puts it on the land; a ball of radius r leaves the flank r (1 - cos theta) earlier and
+    rolls over the groove edge, which the phase model does not have.
+
+    ``dog_landing_m``: e of the dog landing (default: where the phase model's
+    dog_chamfer_depth ends; the caller sets the dog start angle so that the sleeve lands
+    there, :func:`dog_start_for_landing`)."""
+    tb = math.tan(p.chamfer_angle_rad)
+    q = shift_gaps(p, shift)
+    n = p.n_cones
+    seat = shift.ring_seat_travel_m
+    e_dog_end = 0.5 * (p.sleeve_tooth_m + p.dog_tooth_m)
+    e_dog = e_dog_end - shift.dog_chamfer_depth_m * tb if dog_landing_m is None else dog_landing_m
+    x_dog = seat + shift.sleeve_ring_chamfer_gap_m + shift.blocker_chamfer_depth_m \
+        + shift.ring_to_dog_travel_m
+    dog_apex = p.sleeve_apex_x_m + x_dog - e_dog / tb
+    end = x_dog + shift.dog_chamfer_depth_m + shift.dog_engagement_depth_m
+    rb = POINT_BALL_M
+    centre = p.land_radius_m + shift.groove_depth_m - rb
+    vertex = centre + rb / math.cos(p.detent_ramp_angle_rad) + p.groove_clearance_m
+    return q.with_(cone_gap_m=seat / n, dog_apex_x_m=dog_apex, end_stop_m=end,
+                   fork_clearance_m=0.0, fork_mass_kg=1e-3, fork_stiffness_N_m=1e8,
+                   lug_mu=0.0, spline_mu=0.0, ball_radius_m=rb, ball_centre_radius_m=centre,
+                   groove_vertex_radius_m=vertex,
+                   info=q.info | {"dog_landing_m": e_dog, "gaps": "phase model"})
+
+
+def dog_start_for_landing(p: MechanismParameters, theta_output_rad: float, landing_m: float,
+                          direction: int = -1) -> float:
+    """Dog start angle (rad) that puts a dog roof apex at arc distance ``landing_m`` from the
+    sleeve tooth apex when the output has turned by ``theta_output_rad`` relative to the hub,
+    on the side that turns the output in ``direction`` (sign of the slip) while the sleeve
+    slides down the chamfer."""
+    # the dog tooth centre sits at s_c = 0.5 pitch + r (theta_o + start) relative to the sleeve
+    # apex; the chamfer pushes the dog away from the apex: landing at +e (dog at +s) turns the
+    # output in +s, i.e. direction +1
+    s_c = direction * landing_m
+    k = round((s_c - 0.5 * p.pitch_m) / p.pitch_m)
+    return (s_c - 0.5 * p.pitch_m - k * p.pitch_m) / p.pitch_radius_m - theta_output_rad

@@ -1,0 +1,128 @@
+"""Figures of mechanism runs, drawn from saved histories (CSV written by the CLI and the
+study), analogues of thesis Figs 4.14-4.23: input / output speed with the detected phases
+(4.14, 4.16, 4.18), sleeve travel (4.15, 4.17, 4.19), energy balance (4.20), tolerance
+cases (4.21), cone pressure (4.22) and the force ratio error with its linear fit (4.23).
+The thesis's experimental curves exist only as pictures: they are not drawn."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from synchrofem.plotting import plt
+from synchrofem.store import atomic_savefig
+from synchrofem.table import read_columns
+
+PHASE_COLORS = ("#e8f0fa", "#fdf2e0", "#e6f5e6", "#f3e8f7", "#eeeeee")
+
+
+def read_series(path) -> dict[str, np.ndarray]:
+    return {k: np.asarray(v, dtype=float) for k, v in read_columns(path).items()}
+
+
+def shade_phases(ax, phases: list[dict]):
+    for ph in phases:
+        a, b = ph["start_s"], ph["end_s"]
+        if b > a:
+            ax.axvspan(a, b, color=PHASE_COLORS[ph["phase"] - 1], lw=0, zorder=0)
+            ax.text(0.5 * (a + b), 0.98, str(ph["phase"]), ha="center", va="top",
+                    transform=ax.get_xaxis_transform(), fontsize=8, color="0.3")
+
+
+def speeds_and_travel(s: dict, phases: list[dict], title: str, path: Path,
+                      references: dict | None = None) -> Path:
+    """Speeds (rpm) and sleeve / ring travel (mm) against time."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    t = s["t_s"]
+    for ax in (a1, a2):
+        shade_phases(ax, phases)
+    a1.plot(t, s["output_speed_rpm"], color="C3", label="output (applied inertia)")
+    a1.plot(t, s["input_speed_rpm"], color="C0", label="input (motor)")
+    a1.plot(t, s["ring1_speed_rpm"], color="C2", lw=0.8, label="ring 1")
+    for label, ts in (references or {}).items():
+        a1.axvline(ts, color="0.4", ls=":", lw=0.8)
+        a1.text(ts, 0.03, f" {label}", rotation=90, fontsize=7, va="bottom",
+                transform=a1.get_xaxis_transform())
+    a1.set_ylabel("speed (rpm)")
+    a1.legend(fontsize=8, loc="upper right")
+    a1.set_title(title, fontsize=10)
+    a2.plot(t, 1e3 * s["x_sleeve"], color="C1", label="sleeve")
+    a2.plot(t, 1e3 * s["x_ring1"], color="C2", label="ring 1")
+    a2.plot(t, 1e3 * s["x_strut1"], color="C4", lw=0.8, label="struts")
+    a2.set_ylabel("axial travel (mm)")
+    a2.set_xlabel("time (s)")
+    a2.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    out = atomic_savefig(fig, path, dpi=130)
+    plt.close(fig)
+    return out
+
+
+def energy_balance(s: dict, title: str, path: Path) -> Path:
+    """Energy terms against time (thesis Fig. 4.20); residual on a second axis."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    t = s["t_s"]
+    e0 = s["kinetic_J"][0] + s["stored_J"][0]
+    ax.plot(t, s["kinetic_J"] + s["stored_J"] - e0, label="kinetic + stored (change)")
+    ax.plot(t, s["external_work_J"], label="external work (fork, drag)")
+    ax.plot(t, s["friction_dissipation_J"], label="friction dissipation")
+    ax.plot(t, s["contact_damping_J"] + s["structural_damping_J"],
+            label="impact / contact damping")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("energy (J)")
+    ax2 = ax.twinx()
+    ax2.plot(t, s["residual_J"], color="k", lw=0.8, ls="--", label="residual (right)")
+    ax2.set_ylabel("residual (J)")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="center right")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    out = atomic_savefig(fig, path, dpi=130)
+    plt.close(fig)
+    return out
+
+
+def tolerance_cases(cases: dict[str, dict], fits: dict[str, dict], path: Path,
+                    title: str) -> Path:
+    """Speeds of the tolerance cases (Fig. 4.21) and F_err with its linear fit (4.23)."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True)
+    for i, (label, s) in enumerate(cases.items()):
+        a1.plot(s["t_s"], s["output_speed_rpm"], color=f"C{i}", label=label)
+        m = np.isfinite(s["F_err"])
+        a2.plot(s["t_s"][m], s["F_err"][m], color=f"C{i}", lw=0.6, alpha=0.7)
+        f = fits.get(label, {})
+        if np.isfinite(f.get("slope_per_s", np.nan)):
+            w = np.array(f["window_s"])
+            a2.plot(w, f["intercept"] + f["slope_per_s"] * w, color=f"C{i}", lw=1.6,
+                    label=f"{label}: slope {f['slope_per_s']:.3g} 1/s")
+    first = next(iter(cases.values()))
+    a1.plot(first["t_s"], first["input_speed_rpm"], color="k", lw=0.8, label="input")
+    a1.set_ylabel("speed (rpm)")
+    a1.legend(fontsize=8)
+    a1.set_title(title, fontsize=10)
+    a2.set_ylabel("F_err = 1 - F_app / F_RA")
+    a2.set_xlabel("time (s)")
+    a2.legend(fontsize=8)
+    fig.tight_layout()
+    out = atomic_savefig(fig, path, dpi=130)
+    plt.close(fig)
+    return out
+
+
+def pressure_map(maps: dict[str, dict], path: Path, title: str) -> Path:
+    """Cone pressure along the face (circumferential mean, MPa) per tolerance case
+    (Fig. 4.22 analogue): ``maps`` {label: {"x_mm": [...], "p_MPa": [...], "peak_MPa": v}}."""
+    fig, ax = plt.subplots(figsize=(7.0, 4.0))
+    for i, (label, m) in enumerate(maps.items()):
+        ax.plot(m["x_mm"], m["p_MPa"], "o-", ms=3, color=f"C{i}",
+                label=f"{label} (peak {m['peak_MPa']:.2f} MPa)")
+    ax.set_xlabel("axial position on the face (mm)")
+    ax.set_ylabel("contact pressure, circumferential mean (MPa)")
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    out = atomic_savefig(fig, path, dpi=130)
+    plt.close(fig)
+    return out

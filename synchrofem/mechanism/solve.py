@@ -1,0 +1,222 @@
+"""Run the mechanism model and read its results: synchronization time, phases detected from the
+contact states, events, energy balance, cone pressure, the force ratio error F_err.
+
+Force ratio error (thesis eq. 3.56, F_err = 1 - F_app / F_RA), defined here precisely:
+
+* F_app(t): the actuating force that reaches the sleeve, i.e. the fork-pad contact force on
+  the sleeve (the Table 3.1 ramp acts on the fork; clearance, fork compliance and fork
+  inertia lie between);
+* F_RA(t): the axial reaction of the mechanism on its housing -- the sum of the axial forces
+  the moving bodies (sleeve, struts, balls, rings) put on the hub (spline and lug-slot
+  friction, the end stop) and on the axially held clutch body (last cone face, dog teeth).
+
+Axial momentum of the moving bodies gives F_app - F_RA = sum m_i x_i'': F_err =
+-sum m_i x_i'' / F_RA, the share of the actuating force spent on accelerating the parts
+(internal friction cancels out of a force balance). It is evaluated while |F_RA| exceeds
+5 % of the peak force, and its linear fit over the blocking phase (chamfer contact to
+synchronization) gives ``f_err_slope_per_s``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from synchrofem.mechanism import phases as ph
+from synchrofem.mechanism.model import build, initial_state
+from synchrofem.mechanism.params import MechanismParameters
+from synchrofem.multibody.elements import Accumulator
+from synchrofem.multibody.integrate import Trajectory, simulate
+from synchrofem.units import RPM_TO_RAD_S
+
+MAX_SERIES = 4000
+RA_THRESHOLD = 0.05
+FORK_CONTACTS = ("fork_front", "fork_rear")
+
+
+def _element_force(el, t, q, v, n) -> np.ndarray:
+    acc = Accumulator(f=np.zeros(n))
+    el.apply(t, q, v, acc)
+    return acc.f
+
+
+@dataclass(frozen=True, eq=False)
+class MechanismResult:
+    params: MechanismParameters
+    trajectory: Trajectory
+    cone_laws: tuple | None = None
+    info: dict = field(default_factory=dict)
+
+    @property
+    def system(self):
+        return self.trajectory.system
+
+    @property
+    def status(self) -> str:
+        if self.trajectory.stopped == "end_stop":
+            # engaged only if the slip was synchronized before the sleeve met the dogs (a
+            # landing straight in the dog gaps, with no dog-chamfer contact, is fine)
+            ts = self.sync_time_s
+            block = self.detection["boundaries_raw"]["chamfer_contact_s"]
+            if not math.isfinite(ts) or not math.isfinite(block) \
+                    or self._first_dog_contact_s < ts:
+                return "clash: engaged before synchronization"
+            return "engaged"
+        if not math.isfinite(self.sync_time_s):
+            return "not synchronized by t_max"
+        return "not engaged by t_max"
+
+    @cached_property
+    def _first_dog_contact_s(self) -> float:
+        """First closing of any dog contact (flank or chamfer)."""
+        return min((t for t, name, what in self.trajectory.events
+                    if name.startswith("dog_") and what == "closed"), default=math.inf)
+
+    @cached_property
+    def detection(self) -> dict:
+        return ph.detect(self.system, self.trajectory, self.params.delta_omega_rad_s)
+
+    @property
+    def sync_time_s(self) -> float:
+        return self.detection["sync_time_s"]
+
+    @property
+    def phases(self) -> list[dict]:
+        return self.detection["phases"]
+
+    @property
+    def events(self) -> list[dict]:
+        return [{"t_s": t, "contact": name, "change": what}
+                for t, name, what in self.trajectory.events]
+
+    @cached_property
+    def samples(self) -> np.ndarray:
+        """Indices of the samples used for the series (at most MAX_SERIES, evenly spread)."""
+        m = len(self.trajectory.t)
+        if m <= MAX_SERIES:
+            return np.arange(m)
+        return np.unique(np.linspace(0, m - 1, MAX_SERIES).round().astype(int))
+
+    @cached_property
+    def series(self) -> dict[str, np.ndarray]:
+        p, sys, tr = self.params, self.system, self.trajectory
+        j = self.samples
+        t = tr.t[j]
+        q, v = tr.q[:, j], tr.v[:, j]
+        n = sys.n
+        out = {"t_s": t}
+        for name in sys.names:
+            i = sys.index(name)
+            out[name] = q[i]
+            out["d_" + name] = v[i]
+        w_in = p.input_speed_rad_s
+        out["slip_rad_s"] = v[sys.index("th_output")]
+        out["input_speed_rpm"] = np.full(len(t), w_in / RPM_TO_RAD_S)
+        out["output_speed_rpm"] = (w_in + out["slip_rad_s"]) / RPM_TO_RAD_S
+        out["ring1_speed_rpm"] = (w_in + v[sys.index("th_ring1")]) / RPM_TO_RAD_S
+        fork = sys.element("fork_force")
+        out["fork_force_N"] = np.array([fork.force(tk) for tk in t])
+        axial = [sys.index(c) for c in sys.names if c.startswith("x_") and c != "x_fork"]
+        f_app = np.zeros(len(t))
+        f_ra = np.zeros(len(t))
+        cone_f = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
+        cone_m = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
+        i_out = sys.index("th_output")
+        for el in sys.elements:
+            if not hasattr(el, "geometry"):
+                continue
+            for c in range(len(t)):
+                f = _element_force(el, t[c], q[:, c], v[:, c], n)
+                if el.name in FORK_CONTACTS:
+                    f_app[c] += f[sys.index("x_sleeve")]
+                    continue
+                f_ra[c] -= f[axial].sum()
+                if el.name.startswith("cone"):
+                    k = int(el.name[4:])
+                    cone_f[k][c] = -f[sys.index(f"x_ring{k}")]
+                    cone_m[k][c] = -f[i_out] if k == p.n_cones else -f[sys.index("th_ring1")]
+        out["F_app_N"] = f_app
+        out["F_RA_N"] = f_ra
+        ok = np.abs(f_ra) > RA_THRESHOLD * p.force_N
+        out["F_err"] = np.where(ok, 1.0 - f_app / np.where(ok, f_ra, 1.0), np.nan)
+        for k in cone_f:
+            out[f"cone{k}_axial_force_N"] = cone_f[k]
+            out[f"cone{k}_torque_Nm"] = cone_m[k]
+            out[f"cone{k}_pressure_MPa"] = np.array([self.cone_pressure_Pa(k, fk) / 1e6
+                                                     for fk in cone_f[k]])
+        e = tr.energy
+        for key, val in e.items():
+            out[key] = val[j]
+        return out
+
+    def cone_pressure_Pa(self, k: int, axial_force_N: float) -> float:
+        """Peak pressure of face k at the axial force: the condensed law's peak (flexible),
+        else the mean over the face, N / (2 pi R w / cos alpha), N = F / sin(alpha_n)."""
+        p = self.params
+        if axial_force_N <= 0:
+            return 0.0
+        if self.cone_laws is not None:
+            return self.cone_laws[k - 1].peak_pressure(axial_force_N)
+        R = p.cone_radii_m[k - 1]
+        area = 2.0 * math.pi * R * p.face_width_m / math.cos(p.half_angle_rad)
+        return axial_force_N / math.sin(p.half_angle_rad) / area
+
+    @cached_property
+    def f_err_fit(self) -> dict:
+        s = self.series
+        t0 = self.detection["boundaries_raw"]["chamfer_contact_s"]
+        t1 = self.sync_time_s
+        m = np.isfinite(s["F_err"]) & (s["t_s"] >= t0) & (s["t_s"] <= t1)
+        if m.sum() < 3:
+            return {"slope_per_s": math.nan, "intercept": math.nan, "window_s": [t0, t1]}
+        slope, icpt = np.polyfit(s["t_s"][m], s["F_err"][m], 1)
+        return {"slope_per_s": float(slope), "intercept": float(icpt), "window_s": [t0, t1],
+                "mean": float(np.mean(s["F_err"][m]))}
+
+    @cached_property
+    def max_contact_pressure_MPa(self) -> float:
+        s = self.series
+        return float(max(np.nanmax(s[f"cone{k}_pressure_MPa"])
+                         for k in range(1, self.params.n_cones + 1)))
+
+    @cached_property
+    def energy_summary(self) -> dict:
+        e = self.trajectory.energy
+        return {"kinetic_initial_J": float(e["kinetic_J"][0]),
+                "kinetic_final_J": float(e["kinetic_J"][-1]),
+                "stored_final_J": float(e["stored_J"][-1]),
+                "external_work_J": float(e["external_work_J"][-1]),
+                "friction_dissipation_J": float(e["friction_dissipation_J"][-1]),
+                "contact_damping_J": float(e["contact_damping_J"][-1]),
+                "structural_damping_J": float(e["structural_damping_J"][-1]),
+                "residual_max_J": float(np.abs(e["residual_J"]).max()),
+                "energy_balance_error": self.trajectory.energy_balance_error}
+
+    def summary(self) -> dict:
+        p = self.params
+        return {"synchronizer": p.synchronizer, "bodies": p.bodies, "tolerance": p.tolerance,
+                "status": self.status, "sync_time_s": self.sync_time_s,
+                "phases": self.phases, "phase5": self.detection["phase5"],
+                "energy_balance_error": self.trajectory.energy_balance_error,
+                "energy": self.energy_summary,
+                "max_contact_pressure_MPa": self.max_contact_pressure_MPa,
+                "f_err_slope_per_s": self.f_err_fit["slope_per_s"], "f_err": self.f_err_fit,
+                "events": self.events, "coordinates": list(self.system.names),
+                "solver": self.trajectory.solver, "end_time_s": float(self.trajectory.t[-1]),
+                **self.info}
+
+
+def run(p: MechanismParameters, cone_laws=None, *, rtol: float = 1e-5,
+        max_events: int = 400) -> MechanismResult:
+    """Simulate one shift from neutral to the end stop (or ``p.t_max_s``)."""
+    w0, c0 = time.perf_counter(), time.process_time()
+    sys = build(p, cone_laws)
+    q0, v0 = initial_state(p, sys)
+    tr = simulate(sys, q0, v0, p.t_max_s, rtol=rtol, max_events=max_events,
+                  stop_contacts=("end_stop",))
+    return MechanismResult(p, tr, cone_laws, {"wall_s": time.perf_counter() - w0,
+                                              "cpu_s": time.process_time() - c0})

@@ -1,0 +1,236 @@
+"""Implicit time integration with event-located contact changes and energy bookkeeping.
+
+The first-order system integrated is
+
+    q' = v,   v' = M^-1 (f(t, q, v) - K q - C v),
+    W_ext' = P_ext,   D_fric' = P_fric,   D_damp' = P_damp,   D_struct' = v^T C v,
+
+with the powers of :mod:`.elements`. Integrator: ``scipy.integrate.solve_ivp`` with the
+stiff, L-stable Radau IIA (order 5) method and the analytic Jacobian of the forces (the
+geometric derivatives of the contact normals are left out: they only slow Newton down).
+Every gap of a contact element is an event function: a contact that closes or opens ends the
+segment at the located instant (root of the dense output) and the integration restarts there,
+so no step straddles a kink of a force law; after an event the same gap is watched only for
+the opposite crossing (no spurious re-trigger at the restart point), an opening at a small
+positive gap (``hysteresis_m``: touch-down chatter does not restart the integration). Past
+``max_events`` restarts the gaps are still located and recorded, without restarting.
+
+Energy balance (:attr:`Trajectory.energy`): with the kinetic energy T = v^T M v / 2 and the
+stored energy V (elastic coordinates, springs, contact penalties),
+
+    residual(t) = T + V - (T0 + V0) - W_ext + D_fric + D_damp + D_struct,
+
+which is zero for the exact solution; its size measures the integration error (the work terms
+are integrated as states by the same method, from the same force evaluations).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from synchrofem.errors import InputError
+from synchrofem.multibody.elements import Accumulator, Contact
+from synchrofem.multibody.system import System
+
+ENERGY_STATES = ("external_work_J", "friction_dissipation_J", "contact_damping_J",
+                 "structural_damping_J")
+
+
+def _rhs(sys: System, t, y, jac=False):
+    n = sys.n
+    q, v = y[:n], y[n:2 * n]
+    acc = Accumulator(f=-(sys.K @ q) - sys.C @ v if sys.has_elastic else np.zeros(n))
+    if jac:
+        acc.dq = -sys.K.copy()
+        acc.dv = -sys.C.copy()
+    pos, A, g0 = sys.linear_gaps
+    skip = set(pos[(A @ q + g0) >= 0.0].tolist()) if len(pos) else set()
+    for i, e in enumerate(sys.elements):
+        if i not in skip:
+            e.apply(t, q, v, acc)
+    return acc
+
+
+def rhs(sys: System, t, y) -> np.ndarray:
+    n = sys.n
+    v = y[n:2 * n]
+    acc = _rhs(sys, t, y)
+    dy = np.empty_like(y)
+    dy[:n] = v
+    dy[n:2 * n] = sys.M_inv @ acc.f
+    dy[2 * n:] = (acc.external, acc.friction, acc.damping, float(v @ sys.C @ v))
+    return dy
+
+
+def jacobian(sys: System, t, y) -> np.ndarray:
+    n = sys.n
+    acc = _rhs(sys, t, y, jac=True)
+    J = np.zeros((len(y), len(y)))
+    J[:n, n:2 * n] = np.eye(n)
+    J[n:2 * n, :n] = sys.M_inv @ acc.dq
+    J[n:2 * n, n:2 * n] = sys.M_inv @ acc.dv
+    return J
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Solver samples ``t`` (m,), states ``y`` (2n + 4, m); ``events`` (time, element,
+    "closed" | "opened") in order; ``stopped`` the name of the stop condition that ended the
+    run (or "t_end")."""
+
+    system: System
+    t: np.ndarray
+    y: np.ndarray
+    events: tuple[tuple[float, str, str], ...]
+    stopped: str
+    solver: dict = field(default_factory=dict)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.y[:self.system.n]
+
+    @property
+    def v(self) -> np.ndarray:
+        return self.y[self.system.n:2 * self.system.n]
+
+    def coordinate(self, name: str) -> np.ndarray:
+        return self.q[self.system.index(name)]
+
+    def velocity(self, name: str) -> np.ndarray:
+        return self.v[self.system.index(name)]
+
+    @cached_property
+    def energy(self) -> dict[str, np.ndarray]:
+        s = self.system
+        kin = np.array([s.kinetic_energy(self.v[:, j]) for j in range(len(self.t))])
+        sto = np.array([s.stored_energy(self.q[:, j]) for j in range(len(self.t))])
+        e = {k: self.y[2 * s.n + i] for i, k in enumerate(ENERGY_STATES)}
+        out = {"kinetic_J": kin, "stored_J": sto, **e}
+        out["residual_J"] = (kin + sto - kin[0] - sto[0] - e["external_work_J"]
+                             + e["friction_dissipation_J"] + e["contact_damping_J"]
+                             + e["structural_damping_J"])
+        return out
+
+    @cached_property
+    def energy_balance_error(self) -> float:
+        """max_t |residual| / the largest energy term over the run (kinetic, stored, each
+        work and dissipation)."""
+        e = self.energy
+        terms = [np.abs(e[k]).max() for k in e if k != "residual_J"]
+        scale = max(max(terms), 1e-300)
+        return float(np.abs(e["residual_J"]).max() / scale)
+
+    def contact_history(self, name: str) -> dict[str, np.ndarray]:
+        """Gap, normal force and slip velocity of contact ``name`` at every sample."""
+        el = self.system.element(name)
+        rows = [el.state(self.q[:, j], self.v[:, j]) for j in range(len(self.t))]
+        g = np.array([r[0] for r in rows])
+        n = np.array([r[2] for r in rows])
+        k = max((len(np.atleast_1d(r[3])) for r in rows), default=0)
+        vt = np.array([np.pad(np.atleast_1d(r[3]), (0, k - len(np.atleast_1d(r[3]))))
+                       for r in rows]) if k else np.zeros((len(rows), 0))
+        return {"gap_m": g, "normal_force_N": n, "slip_m_s": vt}
+
+
+def _gap_event(el: Contact, n: int, direction: float, level: float = 0.0):
+    def fun(t, y):
+        return el.geometry.evaluate(y[:n])[0] - level
+    fun.terminal = True
+    fun.direction = direction
+    return fun
+
+
+def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None,
+             max_step: float = math.inf, stops=(), max_events: int = 2000,
+             first_step: float | None = None, hysteresis_m: float = 1e-7,
+             method: str = "Radau", stop_contacts=()) -> Trajectory:
+    """Integrate from (q0, v0) at t = 0 to ``t_end`` or to the first stop condition.
+
+    ``stops``: [(name, fun(t, y) -> float, direction)] -- the run ends where fun crosses zero
+    in ``direction`` (e.g. an end stop reached). A closed contact is watched for opening at
+    g = ``hysteresis_m`` (not 0): a contact chattering within that band around touch-down does
+    not restart the integration at every sign change. ``atol``: scalar or per-state array
+    (default: 1e-8 for positions, 1e-5 for velocities, 1e-5 J for the energy states).
+    ``stop_contacts``: names of contacts whose closing ends the run (stopped = the name)."""
+    n = sys.n
+    if not t_end > 0:
+        raise InputError("t_end", f"must be > 0, got {t_end!r}")
+    y = np.concatenate([np.asarray(q0, float), np.asarray(v0, float), np.zeros(4)])
+    if len(y) != 2 * n + 4:
+        raise InputError("q0", f"needs {n} coordinates and {n} velocities")
+    if atol is None:
+        atol = np.concatenate([np.full(n, 1e-8), np.full(n, 1e-5), np.full(4, 1e-5)])
+    contacts = [e for e in sys.elements if isinstance(e, Contact)]
+    t = 0.0
+    ts, ys, events = [np.array([0.0])], [y[:, None]], []
+    nfev = njev = 0
+    restarts = 0
+    stopped = "t_end"
+    stop_funcs = []
+    for name, fun, direction in stops:
+        f = (lambda fn: (lambda tt, yy: fn(tt, yy)))(fun)
+        f.terminal, f.direction = True, direction
+        stop_funcs.append((name, f))
+
+    def watch(yy, fired=None, closed=None):
+        """Closed contacts watch for opening at +hysteresis, open ones for closing at 0."""
+        out = []
+        for e in contacts:
+            shut = closed if e is fired else e.geometry.evaluate(yy[:n])[0] < 0
+            out.append(_gap_event(e, n, 1.0 if shut else -1.0, hysteresis_m if shut else 0.0))
+        return out
+
+    ev = watch(y)
+    h0 = first_step
+    while t < t_end:
+        restart = restarts < max_events
+        for f, e in zip(ev, contacts):
+            f.terminal = restart or e.name in stop_contacts
+        funcs = ev + [f for _, f in stop_funcs]
+        sol = solve_ivp(lambda tt, yy: rhs(sys, tt, yy), (t, t_end), y, method=method,
+                        jac=lambda tt, yy: jacobian(sys, tt, yy), rtol=rtol, atol=atol,
+                        max_step=max_step, events=funcs, first_step=h0)
+        nfev += sol.nfev
+        njev += sol.njev
+        if sol.status < 0:
+            raise RuntimeError(f"time integration failed at t = {sol.t[-1]:.6g} s: "
+                               f"{sol.message}")
+        ts.append(sol.t[1:])
+        ys.append(sol.y[:, 1:])
+        hits = []
+        for i, te in enumerate(sol.t_events):
+            for j, tk in enumerate(te):
+                if i < len(ev):
+                    closing = ev[i].direction < 0
+                    events.append((float(tk), contacts[i].name,
+                                   "closed" if closing else "opened"))
+                    hits.append((float(tk), i, closing))
+                else:
+                    stopped = stop_funcs[i - len(ev)][0]
+        if sol.status == 0 or stopped != "t_end":
+            t = float(sol.t[-1])
+            break
+        # terminal contact event: restart there with the contact's new state
+        t_hit, i_hit, closing = min(h for h in hits if ev[h[1]].terminal)
+        if closing and contacts[i_hit].name in stop_contacts:
+            stopped = contacts[i_hit].name
+            keep = ts[-1] <= t_hit
+            ts[-1], ys[-1] = ts[-1][keep], ys[-1][:, keep]
+            t = t_hit
+            break
+        y = sol.y_events[i_hit][-1].copy()
+        ev = watch(y, contacts[i_hit], closing)
+        # restart with the step the solver last took (not from a tiny initial step)
+        if len(sol.t) > 2:
+            h0 = min(max(float(sol.t[-2] - sol.t[-3]), 1e-9), 0.5 * (t_end - t_hit))
+        t = t_hit
+        restarts += 1
+    events.sort(key=lambda e: e[0])
+    return Trajectory(sys, np.concatenate(ts), np.hstack(ys), tuple(events), stopped,
+                      {"method": method, "rtol": rtol, "nfev": nfev, "njev": njev,
+                       "restarts": restarts, "samples": int(sum(len(x) for x in ts))})

@@ -1,0 +1,155 @@
+"""Force laws of contact elements: normal laws of a penetration p >= 0 and the regularized
+Coulomb friction law. Small pure functions and frozen dataclasses, SI units.
+
+Normal laws return, for a penetration p (m; p > 0 closed) and its rate dp/dt:
+
+    N = max(0, F_e(p) + c s(p) dp/dt),   s(p) = min(1, p / delta_c),
+    stored energy V(p) = int_0^p F_e dp',
+
+with F_e the elastic law, c the damping coefficient and delta_c (``DAMPING_ONSET_M``) the
+penetration over which the damping comes in: a damper acting in full at p = 0+ would make
+the force jump by c dp/dt at impact, a discontinuity no implicit integrator can step over
+(Newton fails at any step size); the ramp keeps N continuous (Hunt-Crossley-type, linear in
+p below delta_c). The power the contact force takes
+from the bodies is N dp/dt = dV/dt + (N - F_e(p)) dp/dt, so the dissipated power is
+
+    D = (N - F_e(p)) dp/dt  >= 0
+
+(= c s(p) (dp/dt)^2 while N > 0; while the clamp holds, N = 0 and F_e + c dp/dt < 0 imply
+dp/dt < 0, so D = -F_e dp/dt >= 0). The clamp removes the tensile ("sticky") part of the
+damper force at separation (Hunt-Crossley-type clamping).
+
+* :class:`Penalty`: F_e = k p (linear spring, a stated penalty stiffness or a physical
+  compliance);
+* :class:`Tabulated`: F_e(p) piecewise linear through (p_i, F_i) (e.g. a condensed FE contact
+  law), with V(p) the exact integral of the pieces; beyond the last point it continues with the
+  last slope.
+
+Friction (:func:`friction_factor`): Coulomb friction regularized on a stated velocity scale
+eps (m/s):
+
+    T = -mu N phi(v_t),   phi(v) = v / sqrt(|v|^2 + eps^2)   (vector v for 2D slip),
+
+so |T| -> mu N for |v| >> eps and T is linear (a stiff viscous law, slope mu N / eps) in the
+stick region. The dissipated power mu N |v|^2 / sqrt(|v|^2 + eps^2) is >= 0. As eps -> 0 the
+law tends to the set-valued Coulomb law; the error of a stick phase is O(eps) (creep speed
+v ~ eps F_t / (mu N)), of a slip phase O(eps^2 / v^2) (tests/test_multibody.py measures the
+order).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from synchrofem.errors import InputError
+
+DAMPING_ONSET_M = 1e-6
+
+
+@dataclass(frozen=True)
+class Penalty:
+    """Linear normal law F_e = k p with damping coefficient c (N s/m)."""
+
+    stiffness_N_m: float
+    damping_Ns_m: float = 0.0
+
+    def __post_init__(self):
+        if not self.stiffness_N_m > 0:
+            raise InputError("stiffness_N_m", f"must be > 0, got {self.stiffness_N_m:g}")
+        if self.damping_Ns_m < 0:
+            raise InputError("damping_Ns_m", f"must be >= 0, got {self.damping_Ns_m:g}")
+
+    def elastic(self, p: float) -> tuple[float, float]:
+        """(F_e, dF_e/dp) at penetration p > 0."""
+        return self.stiffness_N_m * p, self.stiffness_N_m
+
+    def energy(self, p: float) -> float:
+        return 0.5 * self.stiffness_N_m * p * p if p > 0 else 0.0
+
+    @property
+    def damping(self) -> float:
+        return self.damping_Ns_m
+
+
+@dataclass(frozen=True)
+class Tabulated:
+    """Piecewise-linear elastic law through (p_i, F_i), p_0 = 0, F_0 = 0, increasing p."""
+
+    penetration_m: tuple[float, ...]
+    force_N: tuple[float, ...]
+    damping_Ns_m: float = 0.0
+
+    def __post_init__(self):
+        p = np.asarray(self.penetration_m, float)
+        f = np.asarray(self.force_N, float)
+        if p.ndim != 1 or len(p) < 2 or len(p) != len(f):
+            raise InputError("penetration_m", "needs >= 2 points and as many forces")
+        if p[0] != 0.0 or f[0] != 0.0 or np.any(np.diff(p) <= 0):
+            raise InputError("penetration_m", "must start at (0, 0) and increase strictly")
+        if np.any(np.diff(f) < 0):
+            raise InputError("force_N", "must not decrease with the penetration")
+
+    @property
+    def damping(self) -> float:
+        return self.damping_Ns_m
+
+    def _piece(self, p: float) -> int:
+        pts = self.penetration_m
+        return min(int(np.searchsorted(pts, p, side="right")) - 1, len(pts) - 2)
+
+    def elastic(self, p: float) -> tuple[float, float]:
+        pts, fs = self.penetration_m, self.force_N
+        i = self._piece(p)
+        k = (fs[i + 1] - fs[i]) / (pts[i + 1] - pts[i])
+        return fs[i] + k * (p - pts[i]), k
+
+    def energy(self, p: float) -> float:
+        if p <= 0:
+            return 0.0
+        pts, fs = np.asarray(self.penetration_m), np.asarray(self.force_N)
+        i = self._piece(p)
+        full = float(np.sum(0.5 * (fs[1:i + 1] + fs[:i]) * np.diff(pts[:i + 1])))
+        f_p, _ = self.elastic(p)
+        return full + 0.5 * (fs[i] + f_p) * (p - pts[i])
+
+
+def normal_force(law, p: float, pdot: float) -> tuple[float, float, float, float]:
+    """(N, dN/dp, dN/dpdot, dissipated power D) of ``law`` at penetration p > 0."""
+    fe, ke = law.elastic(p)
+    c = law.damping
+    if p < DAMPING_ONSET_M:
+        c_p, dc_dp = c * p / DAMPING_ONSET_M, c / DAMPING_ONSET_M
+    else:
+        c_p, dc_dp = c, 0.0
+    n = fe + c_p * pdot
+    if n <= 0.0:
+        return 0.0, 0.0, 0.0, -fe * pdot
+    return n, ke + dc_dp * pdot, c_p, c_p * pdot * pdot
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Regularized Coulomb friction: coefficient ``mu`` and velocity scale ``eps_m_s``."""
+
+    mu: float
+    eps_m_s: float
+
+    def __post_init__(self):
+        if self.mu < 0:
+            raise InputError("mu", f"must be >= 0, got {self.mu:g}")
+        if not self.eps_m_s > 0:
+            raise InputError("eps_m_s", f"friction velocity scale must be > 0, got "
+                             f"{self.eps_m_s:g}")
+
+
+def friction_factor(v_t: np.ndarray, eps: float, jac: bool = True):
+    """phi(v) = v / sqrt(|v|^2 + eps^2) and (``jac``) its Jacobian d phi / d v (k x k)."""
+    v_t = np.atleast_1d(np.asarray(v_t, float))
+    s = math.sqrt(float(v_t @ v_t) + eps * eps)
+    phi = v_t / s
+    if not jac:
+        return phi, None
+    return phi, (np.eye(len(v_t)) - np.outer(phi, phi)) / s

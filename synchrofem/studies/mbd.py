@@ -1,0 +1,225 @@
+"""Study runner ``kind = "mbd"``: the multibody model of the whole mechanism (docs/mbd.md).
+
+Cases (``studies/mbd.toml``): every synchronizer rigid (and flexible where listed), the SC-74
+cone-angle tolerance cases of thesis 4.2.4, and the friction-regularization convergence of
+SC-74. One stored JSON summary + CSV history per finished case (``runs/``, keyed by a hash of
+the parameters and the model version: a rerun skips finished cases), then
+``comparison.csv`` (every reported rigid and flexible MBD time of the thesis, the phase model,
+the sub-model), ``tolerance.csv`` (t_s, peak pressure, F_err slope), ``convergence.csv``,
+``pressure_maps.json`` and ``summary.json``. :func:`figures` draws from those files only.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import json
+import math
+import pkgutil
+from pathlib import Path
+
+import synchrofem.mechanism
+import synchrofem.multibody
+from synchrofem import reference
+from synchrofem.errors import InputError
+from synchrofem.mechanism import plot as mplot
+from synchrofem.mechanism.dof import report as dof_report
+from synchrofem.mechanism.flexible import cone_laws, pressure_profile
+from synchrofem.mechanism.params import BODIES, TOLERANCES, from_catalog, shift_gaps
+from synchrofem.mechanism.solve import run as run_mechanism
+from synchrofem.mechanism.vtk import write_series
+from synchrofem.progress import Progress
+from synchrofem.shift import from_catalog as shift_params
+from synchrofem.shift import simulate as shift_simulate
+from synchrofem.store import atomic_write_json, params_hash
+from synchrofem.submodel.run import run as submodel_run
+from synchrofem.table import write_columns, write_rows
+
+MODEL_VERSION = 1
+
+
+def source_version() -> str:
+    """Hash of the source of the mechanism and multibody packages: a changed model or
+    integrator invalidates the stored cases."""
+    text = []
+    for pkg in (synchrofem.multibody, synchrofem.mechanism):
+        for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
+            mod = importlib.import_module(f"{pkg.__name__}.{info.name}")
+            text.append(inspect.getsource(mod))
+    return hashlib.sha256("".join(text).encode()).hexdigest()[:12]
+
+
+GAPS = ("mesh", "shift")
+
+
+def _label(syn, bodies, tol, eps=None, gaps="mesh") -> str:
+    return (f"{syn}_{bodies}_{tol}" + ("" if eps is None else f"_eps{eps:g}")
+            + ("" if gaps == "mesh" else f"_{gaps}gaps"))
+
+
+def _cases(config: dict) -> list[tuple]:
+    """(synchronizer, bodies, tolerance, friction eps or None, gaps) of every case."""
+    syns = config.get("synchronizers", ["SC-74", "DC-170", "TC-100"])
+    cases = []
+    for s in syns:
+        for b in config.get("bodies", {}).get(s, ["rigid"]):
+            for g in config.get("gaps", ["mesh"]):
+                cases.append((s, b, "nominal", None, g))
+    ts = config.get("tolerance_synchronizer", "SC-74")
+    for b in config.get("tolerance_bodies", ["rigid"]):
+        for t in config.get("tolerances", list(TOLERANCES)):
+            if (ts, b, t, None, "mesh") not in cases:
+                cases.append((ts, b, t, None, "mesh"))
+    for eps in config.get("friction_eps_m_s", []):
+        cases.append((ts, "rigid", "nominal", float(eps), "mesh"))
+    for s, b, t, _, g in cases:
+        if b not in BODIES or t not in TOLERANCES or g not in GAPS:
+            raise InputError("cases", f"unknown bodies {b!r}, tolerance {t!r} or gaps {g!r}")
+    return cases
+
+
+def _run_case(case, rundir: Path, frames: int) -> dict:
+    syn, bodies, tol, eps, gaps = case
+    kw = {} if eps is None else {"friction_eps_m_s": eps}
+    p = from_catalog(syn, bodies=bodies, tolerance=tol, **kw)
+    if gaps == "shift":
+        p = shift_gaps(p, shift_params(syn))
+    laws = cone_laws(p) if bodies == "flexible" else None
+    key = params_hash((p, laws, MODEL_VERSION, source_version()))
+    label = _label(*case)
+    js, csv = rundir / f"{label}.json", rundir / f"{label}.csv"
+    if js.exists() and csv.exists():
+        old = json.loads(js.read_text())
+        if old.get("params_hash") == key:
+            return old
+    r = run_mechanism(p, laws)
+    write_columns(csv, r.series)
+    if frames and (syn, bodies, tol, eps, gaps) == ("SC-74", "rigid", "nominal", None, "mesh"):
+        write_series(r, rundir / f"{label}_vtk", frames)
+    s = r.summary() | {"params_hash": key, "label": label, "dof": dof_report(syn, r.system)}
+    atomic_write_json(js, s)      # the summary last: it marks the case finished
+    return s
+
+
+def _reference_models(names, with_submodel) -> dict:
+    """Phase model (catalog: with its oil film) and sub-model t_s of each synchronizer."""
+    out = {}
+    for n in names:
+        ph = shift_simulate(shift_params(n))
+        sub = math.nan
+        if n in with_submodel:
+            try:
+                sub = submodel_run(n).sync_time_s
+            except (InputError, RuntimeError, ValueError) as exc:   # reported, not hidden
+                sub = f"sub-model failed: {exc}"
+        out[n] = {"phase_model_s": ph.sync_time_s, "submodel_s": sub}
+    return out
+
+
+def run(config: dict, outdir: Path, progress: bool = True) -> dict:
+    cases = _cases(config)
+    rundir = outdir / "runs"
+    bar = Progress(len(cases), "mbd") if progress else None
+    results = {}
+    for c in cases:
+        results[c] = _run_case(c, rundir, int(config.get("frames", 30)))
+        if bar:
+            bar.advance(note=_label(*c))
+    names = sorted({c[0] for c in cases}, key=["SC-74", "DC-170", "TC-100"].index)
+    refs = _reference_models(names, config.get("submodel_reference", ["SC-74"]))
+    rows = []
+    for n, source, v in reference.reported_sync_times():
+        if "MBD" not in source or n not in names:
+            continue
+        for (s, b, t, eps, g), r in results.items():
+            if s != n or eps is not None:
+                continue
+            if ("CBR" in source) != (t != "nominal") or (t != "nominal" and t not in source):
+                continue
+            if ("flexible" in source) != (b == "flexible"):
+                continue
+            ts = r["sync_time_s"]
+            rows.append([n, source, v, b, t, g, r["status"], ts,
+                         ts / v - 1.0 if isinstance(ts, float) else math.nan,
+                         refs[n]["phase_model_s"], refs[n]["submodel_s"]])
+    write_rows(outdir / "comparison.csv",
+               ["synchronizer", "thesis_source", "thesis_s", "bodies", "tolerance", "gaps",
+                "status", "mbd_s", "relative_error", "phase_model_s", "submodel_s"], rows)
+    tol_rows = [[b, t, r["sync_time_s"], r["max_contact_pressure_MPa"], r["f_err_slope_per_s"],
+                 r["energy_balance_error"]]
+                for (s, b, t, eps, g), r in results.items()
+                if eps is None and g == "mesh" and s == config.get("tolerance_synchronizer",
+                                                                      "SC-74")]
+    write_rows(outdir / "tolerance.csv", ["bodies", "tolerance", "sync_time_s",
+                                          "max_contact_pressure_MPa", "f_err_slope_per_s",
+                                          "energy_balance_error"], tol_rows)
+    conv = [[eps, r["sync_time_s"]] for (s, b, t, eps, g), r in results.items()
+            if eps is not None]
+    base = results.get((config.get("tolerance_synchronizer", "SC-74"), "rigid", "nominal", None,
+                        "mesh"))
+    if base is not None:
+        conv.append([from_catalog(base["synchronizer"]).friction_eps_m_s, base["sync_time_s"]])
+    conv.sort()
+    write_rows(outdir / "convergence.csv", ["friction_eps_m_s", "sync_time_s"], conv)
+    maps = {}
+    ts = config.get("tolerance_synchronizer", "SC-74")
+    if "flexible" in config.get("tolerance_bodies", []):
+        for t in config.get("tolerances", list(TOLERANCES)):
+            p = from_catalog(ts, bodies="flexible", tolerance=t)
+            maps[t] = pressure_profile(p, p.force_N)
+    atomic_write_json(outdir / "pressure_maps.json", maps)
+    summary = {"cases": {r["label"]: {k: r[k] for k in ("status", "sync_time_s",
+                                                         "energy_balance_error",
+                                                         "max_contact_pressure_MPa",
+                                                         "f_err_slope_per_s", "phases")}
+                         | {"wall": r["solver"]} for r in results.values()},
+               "reference_models": refs,
+               "dof": {n: next(r["dof"] for (s, *_), r in results.items() if s == n)
+                       for n in names},
+               "max_energy_balance_error": max(r["energy_balance_error"]
+                                               for r in results.values()),
+               "source_version": source_version()}
+    atomic_write_json(outdir / "summary.json", summary)
+    return summary
+
+
+def figures(outdir: Path) -> list[Path]:
+    summary = json.loads((outdir / "summary.json").read_text())
+    thesis = {}
+    for n, source, v in reference.reported_sync_times():
+        if "MBD" in source and "CBR" not in source:
+            thesis.setdefault(n, {})[f"thesis {source}"] = v
+    made = []
+    tol_cases, tol_fits = {}, {}
+    for label, c in summary["cases"].items():
+        if "_eps" in label:
+            continue
+        syn, bodies, tol = label.split("_")[:3]
+        s = mplot.read_series(outdir / "runs" / f"{label}.csv")
+        refs = dict(thesis.get(syn, {}))
+        ref = summary["reference_models"].get(syn, {})
+        if isinstance(ref.get("phase_model_s"), float):
+            refs["phase model"] = ref["phase_model_s"]
+        title = f"{syn} {bodies} MBD ({tol}): t_s = {c['sync_time_s']:.3f} s"
+        made.append(mplot.speeds_and_travel(s, c["phases"], title,
+                                            outdir / f"speeds_{label}.png", refs))
+        made.append(mplot.energy_balance(s, title + f", residual <= "
+                                         f"{c['energy_balance_error']:.1e} of the largest term",
+                                         outdir / f"energy_{label}.png"))
+        if syn == "SC-74" and not label.endswith("gaps"):
+            full = json.loads((outdir / "runs" / f"{label}.json").read_text())
+            tol_cases.setdefault(bodies, {})[tol] = s
+            tol_fits.setdefault(bodies, {})[tol] = full["f_err"]
+    for bodies, cases in tol_cases.items():
+        if len(cases) > 1:
+            made.append(mplot.tolerance_cases(cases, tol_fits[bodies],
+                                              outdir / f"tolerance_{bodies}.png",
+                                              f"SC-74 {bodies} MBD: cone-angle tolerance cases "
+                                              "(cf. thesis Figs 4.21, 4.23)"))
+    maps = json.loads((outdir / "pressure_maps.json").read_text())
+    if maps:
+        made.append(mplot.pressure_map({t: m[0] for t, m in maps.items()},
+                                       outdir / "pressure_maps.png",
+                                       "SC-74 flexible cones at the peak force (cf. Fig. 4.22)"))
+    return [Path(m) for m in made]

@@ -1,0 +1,198 @@
+"""The mechanism model (synchrofem.mechanism): the phase-model limit, design formulas on the
+model's own contacts, momentum and energy balances, DOF counts, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from synchrofem.cli import main
+from synchrofem.design import breakthrough_load, index_torque
+from synchrofem.errors import InputError
+from synchrofem.mechanism import from_catalog, phase_model_equivalent, run
+from synchrofem.mechanism.cone import ConeLaw, rigid_contact
+from synchrofem.mechanism.dof import report
+from synchrofem.mechanism.params import dog_start_for_landing
+from synchrofem.mechanism.solve import _element_force
+from synchrofem.shift import from_catalog as shift_params
+from synchrofem.shift import simulate as shift_simulate
+
+
+@pytest.fixture(scope="module")
+def limit():
+    """The phase model without oil film, and the mechanism with its assumptions: first run to
+    find the output angle where the sleeve meets the dogs, second with the dog start angle
+    that puts the landing where the phase model assumes it."""
+    sh = shift_params("SC-74", oil_film=False)
+    ref = shift_simulate(sh)
+    p = phase_model_equivalent(from_catalog("SC-74"), sh)
+    first = run(p)
+    t_pass = first.detection["boundaries_raw"]["ring_passed_s"]
+    j = int(np.searchsorted(first.trajectory.t, t_pass))
+    th = float(first.trajectory.coordinate("th_output")[j])
+    p2 = p.with_(dog_start_rad=dog_start_for_landing(p, th, p.info["dog_landing_m"],
+                                                     sh.dog_index_direction))
+    return ref, run(p2)
+
+
+@pytest.mark.slow
+def test_phase_model_limit_sync_time_and_phase_boundaries(limit):
+    ref, r = limit
+    assert r.status == "engaged"
+    assert r.sync_time_s == pytest.approx(ref.sync_time_s, rel=0.01)
+    # every phase boundary within 0.5 % of the shift's duration (penalty penetrations, the
+    # ring's own indexing rotation and the fork's spring are not in the phase model)
+    tol = 0.005 * ref.phases[-1]["end_s"]
+    for a, b in zip(ref.phases, r.phases):
+        assert a["phase"] == b["phase"]
+        assert abs(a["start_s"] - b["start_s"]) < tol, (a, b)
+        assert abs(a["end_s"] - b["end_s"]) < tol, (a, b)
+
+
+@pytest.mark.slow
+def test_energy_balance_closes(limit):
+    _, r = limit
+    assert r.trajectory.energy_balance_error < 0.01
+    e = r.energy_summary
+    assert e["friction_dissipation_J"] > 0.9 * e["kinetic_initial_J"]
+
+
+@pytest.mark.slow
+def test_detent_force_on_the_flank_is_the_breakthrough_load(limit):
+    """While a ball climbs its flank, the axial force of the n struts' detents is
+    design.breakthrough_load at the ball's radial load: exactly (1e-9, with the regularized
+    friction coefficient of the slip speed) for the radial contact force, and within 1 % for
+    the spring force where the ball's radial inertia force is below 0.5 % of it."""
+    _, r = limit
+    p, sys, tr = r.params, r.system, r.trajectory
+    el = sys.element("detent1_flank_rear")
+    spring = sys.element("detent_spring1")
+    ix, iy = sys.index("x_strut1"), sys.index("y_ball1")
+    m_y = sys.M[iy, iy]
+    theta = p.detent_ramp_angle_rad
+    exact = quasi = 0
+    t_block = r.detection["boundaries_raw"]["chamfer_contact_s"]
+    for j in range(len(tr.t)):
+        q, v = tr.q[:, j], tr.v[:, j]
+        g, _, n, vt = el.state(q, v)
+        if tr.t[j] > t_block or g >= 0 or abs(vt[0]) < 100 * p.friction_eps_m_s:
+            continue
+        if sys.element("detent1_flank_front").state(q, v)[0] < 0:
+            continue
+        if v[sys.index("x_sleeve")] - v[ix] <= 0:       # climbing: the sleeve advances
+            continue
+        if abs(abs(el.geometry.evaluate(q)[1][0]) - math.sin(theta)) > 1e-9:
+            continue                                     # on the flank, not on the edge
+        f = _element_force(el, tr.t[j], q, v, sys.n)
+        mu_eff = p.detent_mu * abs(vt[0]) / math.hypot(vt[0], p.friction_eps_m_s)
+        per = float(breakthrough_load(1.0, theta, mu_eff, 1))
+        assert f[ix] == pytest.approx(-per * f[iy], rel=1e-9)
+        exact += 1
+        y_acc = float(r.trajectory.system.M_inv[iy] @ _total_force(sys, tr.t[j], q, v))
+        f_sp = spring.force_N(q)
+        if abs(m_y * y_acc) < 0.005 * f_sp:
+            assert f[ix] == pytest.approx(float(breakthrough_load(
+                f_sp / p.n_struts, theta, mu_eff, p.n_struts)), rel=0.01)
+            quasi += 1
+    assert exact > 5 and quasi > 3, (exact, quasi)
+
+
+def _total_force(sys, t, q, v):
+    out = np.zeros(sys.n)
+    for el in sys.elements:
+        out += _element_force(el, t, q, v, sys.n)
+    return out
+
+
+@pytest.mark.slow
+def test_chamfer_torque_during_turn_back_is_the_index_torque(limit):
+    """Sleeve sliding down the blocker chamfer: torque / axial force of the tooth contact =
+    design.index_torque per newton."""
+    _, r = limit
+    p, sys, tr = r.params, r.system, r.trajectory
+    raw = r.detection["boundaries_raw"]
+    checked = 0
+    for name in ("blocker_neg", "blocker_pos"):
+        el = sys.element(name)
+        for j in np.flatnonzero((tr.t > raw["synchronized_s"]) & (tr.t < raw["ring_passed_s"])):
+            q, v = tr.q[:, j], tr.v[:, j]
+            g, _, n, vt = el.state(q, v)
+            if g >= 0 or abs(vt[0]) < 100 * p.friction_eps_m_s or abs(
+                    el.geometry.normal(q)[0]) < 0.2:
+                continue
+            f = _element_force(el, tr.t[j], q, v, sys.n)
+            axial, torque = f[sys.index("x_sleeve")], f[sys.index("th_sleeve")]
+            # the regularized law at this slip speed: mu_eff = mu |v| / sqrt(v^2 + eps^2)
+            mu_eff = p.chamfer_mu * abs(vt[0]) / math.hypot(vt[0], p.friction_eps_m_s)
+            ratio = float(index_torque(1.0, p.pitch_radius_m, p.chamfer_angle_rad, mu_eff))
+            assert abs(torque) / abs(axial) == pytest.approx(ratio, rel=1e-9)
+            checked += 1
+    assert checked > 3
+
+
+@pytest.mark.slow
+def test_force_ratio_error_is_the_axial_momentum_balance(limit):
+    """F_app - F_RA = sum m_i x_i'' of the moving bodies (sleeve, struts, balls, rings)."""
+    _, r = limit
+    s, sys = r.series, r.system
+    t, keep = np.unique(s["t_s"], return_index=True)     # an event instant appears twice
+    s = {k: v[keep] for k, v in s.items()}
+    m = np.diag(sys.M)
+    mom = sum(m[sys.index(c)] * s["d_" + c] for c in sys.names
+              if c.startswith("x_") and c != "x_fork")
+    window = (t > 0.1) & (t < 0.6)          # blocking: smooth, quasi-static
+    dmom = np.gradient(mom, t)
+    resid = (s["F_app_N"] - s["F_RA_N"] - dmom)[window]
+    assert np.max(np.abs(resid)) < 1e-3 * r.params.force_N
+
+
+@pytest.mark.slow
+def test_stiff_condensed_cone_law_tends_to_the_rigid_cone():
+    """A condensed cone law 100 times stiffer than the rigid penalty, with the rigid cone's
+    normal / axial ratio and radius, gives the rigid cone's synchronization time. (Lug-slot
+    and spline friction off: with them the share of the axial force the slot walls take while
+    the ring creeps into a compliant cone depends on the cone stiffness, docs/mbd.md.)"""
+    p = from_catalog("SC-74", lug_mu=0.0, spline_mu=0.0)
+    k = 100 * p.cone_penalty_N_m
+    d = (0.0, 1e-3 / k * 1e3, 2e4 / k)
+    f = (0.0, 1.0, 2e4)
+    s = 1.0 / math.sin(p.half_angle_rad)
+    R = p.cone_radii_m[0]
+    law = ConeLaw(d, f, tuple(s * x for x in f), tuple(s * R * x for x in f), (1.0,) * 3, R)
+    rigid = run(p)
+    stiff = run(p, (law,))
+    assert stiff.sync_time_s == pytest.approx(rigid.sync_time_s, rel=2e-3)
+
+
+def test_rigid_tolerance_contact_geometry():
+    """Hand calculation of docs/mbd.md: torque per axial force relative to nominal."""
+    R, a, w, tol = 0.037, math.radians(6.21), 0.008, math.radians(0.25)
+    ratio = {}
+    for case in ("CBRmin-Ringmax", "CBRmax-Ringmin"):
+        r, an, d = rigid_contact(R, a, w, case, tol)
+        ratio[case] = (r / math.sin(an)) / (R / math.sin(a))
+        ratio[case + " touch"] = d
+    assert ratio["CBRmin-Ringmax"] == pytest.approx(0.9501, abs=2e-4)
+    assert ratio["CBRmax-Ringmin"] == pytest.approx(1.0541, abs=2e-4)
+    assert ratio["CBRmin-Ringmax touch"] == pytest.approx(0.312e-3, abs=1e-6)
+    assert ratio["CBRmax-Ringmin touch"] == pytest.approx(0.338e-3, abs=1e-6)
+
+
+def test_dof_counts_of_table_3_4():
+    for name, thesis in (("SC-74", 14), ("DC-170", 16), ("TC-100", 18)):
+        d = report(name)
+        assert d["revolute_5"]["gruebler_kutzbach"] == thesis
+        assert d["revolute_5"]["mobility"] == thesis + d["revolute_5"]["redundant"]
+    assert report("SC-74")["table"]["gruebler_kutzbach"] == 15     # the tabulated 4
+
+
+def test_bad_input_is_one_line_exit_2(capsys):
+    for argv in (["mbd", "--chamfer-angle-deg", "95"], ["mbd", "--strut-lug-gap-mm", "50"],
+                 ["mbd", "--no-such-option"], ["mbd", "--tolerance", "CBRhuge"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1, (argv, err)
+    with pytest.raises(InputError, match="chamfer"):
+        from_catalog("SC-74", chamfer_angle_rad=math.radians(90.0))

@@ -1,0 +1,163 @@
+"""Generic multibody numerics (synchrofem.multibody): closed forms, energy balance, friction
+regularization convergence order, contact geometry, mobility counts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from synchrofem.errors import InputError
+from synchrofem.multibody.elements import Actuator, Contact, Spring
+from synchrofem.multibody.geometry import CirclePolyline, ConvexPolygons, LinearGap
+from synchrofem.multibody.integrate import simulate
+from synchrofem.multibody.laws import Friction, Penalty, Tabulated, normal_force
+from synchrofem.multibody.mobility import Joint, gruebler_kutzbach, mobility
+from synchrofem.multibody.system import SystemBuilder
+
+
+def test_body_on_cylindrical_joint_under_force_and_torque_matches_closed_form():
+    """A body free to slide along and turn about its joint axis: spring k on the slide and a
+    constant force F0 give x = F0/k (1 - cos w t); a torque ramp T = c t gives
+    theta = c t^3 / (6 J)."""
+    m, J, k, F0, c = 0.3, 2e-3, 4e4, 50.0, 30.0
+    b = SystemBuilder()
+    ix = b.rigid("body", {"x": m, "th": J})
+    b.add(Actuator("force", np.array([ix["x"]]), np.array([1.0]), lambda t: F0))
+    b.add(Actuator("torque", np.array([ix["th"]]), np.array([1.0]), lambda t: c * t))
+    b.add(Spring("spring", np.array([ix["x"]]), np.array([1.0]), k))
+    s = b.build()
+    tr = simulate(s, [0.0, 0.0], [0.0, 0.0], 0.05, rtol=1e-10,
+                  atol=np.full(2 * s.n + 4, 1e-13))
+    w = math.sqrt(k / m)
+    x = F0 / k * (1 - np.cos(w * tr.t))
+    th = c * tr.t ** 3 / (6 * J)
+    assert np.max(np.abs(tr.coordinate("x") - x)) < 1e-7 * F0 / k
+    assert np.max(np.abs(tr.coordinate("th") - th)) < 1e-7 * th[-1]
+    # energy: kinetic + spring = work of force and torque
+    assert tr.energy_balance_error < 1e-7
+
+
+def _block_on_floor(eps, push=lambda t: 40.0 * t, mu=0.3, t_end=0.5, k=1e7, zeta=1.0):
+    """A block (x, y) pressed on a floor by a constant load W, pushed sideways by push(t),
+    with regularized Coulomb friction of velocity scale eps."""
+    m, W = 1.0, 100.0
+    b = SystemBuilder()
+    ix = b.rigid("block", {"x": m, "y": m})
+    b.add(Actuator("load", np.array([ix["y"]]), np.array([1.0]), lambda t: -W))
+    b.add(Actuator("push", np.array([ix["x"]]), np.array([1.0]), push))
+    c = 2 * zeta * math.sqrt(k * m)
+    b.add(Contact("floor", LinearGap([ix["x"], ix["y"]], [0.0, 1.0], 0.0, [[1.0], [0.0]]),
+                  Penalty(k, c), Friction(mu, eps)))
+    s = b.build()
+    y0 = -W / k
+    return simulate(s, [0.0, y0], [0.0, 0.0], t_end, rtol=1e-9,
+                    atol=np.concatenate([np.full(2 * s.n, 1e-12), np.full(4, 1e-9)]))
+
+
+def test_regularized_friction_converges_to_coulomb_with_order_one():
+    """Push c t against friction mu W: the block sticks until t_s = mu W / c, then
+    x(t) = c (t - t_s)^3 / (6 m). The regularized law creeps in the stick phase
+    (v ~ eps F_t / (mu N)), so the error of x(t_end) is O(eps): halving eps halves it."""
+    mu, W, c, m, t_end = 0.3, 100.0, 40.0, 1.0, 1.2
+    ts = mu * W / c
+    exact = c * (t_end - ts) ** 3 / (6 * m)
+    errs = []
+    epss = [4e-4, 2e-4, 1e-4]
+    for eps in epss:
+        tr = _block_on_floor(eps, t_end=t_end)
+        errs.append(abs(tr.coordinate("x")[-1] - exact))
+        assert tr.energy_balance_error < 1e-6
+    orders = [math.log(errs[i] / errs[i + 1]) / math.log(2) for i in range(2)]
+    assert all(0.8 < o < 1.2 for o in orders), (errs, orders)
+    assert errs[-1] < 0.02 * exact
+
+
+def test_energy_balance_of_an_impact_with_friction_closes():
+    """Sliding block hitting a wall: kinetic energy = friction + contact damping losses."""
+    m, v0 = 0.5, 2.0
+    b = SystemBuilder()
+    ix = b.rigid("block", {"x": m})
+    k = 1e6
+    b.add(Contact("wall", LinearGap([ix["x"]], [-1.0], 0.01),
+                  Penalty(k, 2 * 0.3 * math.sqrt(k * m))))
+    b.add(Contact("floor", LinearGap([ix["x"]], [0.0], -1e-5, [[1.0]]), Penalty(1e6),
+                  Friction(0.2, 1e-3)))
+    s = b.build()
+    tr = simulate(s, [0.0], [v0], 0.05)
+    e = tr.energy
+    assert e["contact_damping_J"][-1] > 0 and e["friction_dissipation_J"][-1] > 0
+    assert tr.energy_balance_error < 1e-3
+    assert [ev[1:] for ev in tr.events][:2] == [("wall", "closed"), ("wall", "opened")]
+
+
+def test_stiff_superelement_tends_to_the_rigid_body():
+    """A two-node elastic bar (superelement) under a force tends to the rigid body as its
+    stiffness grows: the tip lag behind the rigid motion F t^2 / (2 m) falls as 1 / k."""
+    m, F, T = 0.2, 10.0, 0.02
+    lags = []
+    for k in (1e5, 1e6, 1e7):
+        b = SystemBuilder()
+        ix = b.superelement("bar", ["u1", "u2"], np.diag([m / 2, m / 2]),
+                            k * np.array([[1.0, -1.0], [-1.0, 1.0]]),
+                            1e-3 * k * np.array([[1.0, -1.0], [-1.0, 1.0]]) / math.sqrt(k))
+        b.add(Actuator("push", np.array([ix["u1"]]), np.array([1.0]), lambda t: F))
+        s = b.build()
+        tr = simulate(s, [0.0, 0.0], [0.0, 0.0], T, rtol=1e-9)
+        rigid = F * T ** 2 / (2 * m)
+        lags.append(abs(tr.coordinate("u2")[-1] - rigid))
+        assert abs(tr.coordinate("u1")[-1] + tr.coordinate("u2")[-1] - 2 * rigid) < 1e-6 * rigid
+    assert lags[1] < 0.2 * lags[0] and lags[2] < 0.2 * lags[1]
+
+
+def test_polygon_gap_and_normal():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    geo = ConvexPolygons([0, 1], np.eye(2), [0.0, 0.0], sq, sq)
+    g, a, w = geo.evaluate(np.array([1.25, 0.1]))      # B right of A by 0.25
+    assert g == pytest.approx(0.25) and np.allclose(a, [1, 0])
+    g, a, _ = geo.evaluate(np.array([0.9, 0.5]))       # overlap 0.1 along x
+    assert g == pytest.approx(-0.1) and np.allclose(a, [1, 0])
+    g, a, _ = geo.evaluate(np.array([0.3, -0.95]))     # overlap 0.05 along -y
+    assert g == pytest.approx(-0.05) and np.allclose(a, [0, -1])
+    wrapped = ConvexPolygons([0, 1], np.eye(2), [0.0, 0.0], sq, sq, period=3.0)
+    assert wrapped.evaluate(np.array([0.9, 3.5]))[0] == pytest.approx(-0.1)
+    with pytest.raises(InputError):
+        ConvexPolygons([0, 1], np.eye(2), [0, 0], sq[::-1], sq)
+
+
+def test_circle_on_polyline_gap_is_the_distance():
+    geo = CirclePolyline([0, 1], np.eye(2), [0.0, 0.0], 0.5,
+                         [[2.0, 0.0], [0.0, 0.0], [-1.0, 1.0]])
+    g, a, _ = geo.evaluate(np.array([1.0, -0.7]))      # below the first segment
+    assert g == pytest.approx(0.2) and np.allclose(a, [0, -1])
+    g, a, _ = geo.evaluate(np.array([3.0, 0.0]))       # beyond the end vertex
+    assert g == pytest.approx(0.5)
+
+
+def test_tabulated_law_energy_is_the_integral_and_damping_is_continuous():
+    law = Tabulated((0.0, 1e-3, 2e-3), (0.0, 10.0, 40.0), damping_Ns_m=100.0)
+    assert law.energy(1.5e-3) == pytest.approx(0.5 * 10 * 1e-3 + 0.5 * (10 + 25) * 0.5e-3)
+    assert law.elastic(2.5e-3)[0] == pytest.approx(55.0)
+    # no jump of the damper force at touch-down
+    n_small = normal_force(Penalty(1e6, 100.0), 1e-12, 1.0)[0]
+    assert n_small < 1e-3
+
+
+def test_gruebler_kutzbach_and_rank_mobility_of_a_spatial_four_bar():
+    """Thesis Fig. 2.19: two spherical and two revolute joints, 3 moving links: DOF 2 (the
+    linkage's motion and the coupler's idle spin about the line through its ball joints)."""
+    joints = [Joint(None, "crank", "revolute", (0, 0, 0), (0, 0, 1)),
+              Joint("crank", "coupler", "spherical", (1, 0, 0), (1, 0, 0)),
+              Joint("coupler", "rocker", "spherical", (1.5, 2, 0.5), (1, 0, 0)),
+              Joint("rocker", None, "revolute", (0, 3, 0.5), (1, 0, 0))]
+    assert gruebler_kutzbach(3, joints) == 2
+    r = mobility(["crank", "coupler", "rocker"], joints)
+    assert r["mobility"] == 2 and r["redundant"] == 0
+
+
+def test_two_coaxial_cylindrical_joints_are_redundant():
+    joints = [Joint(None, "shaft", "cylindrical", (0, 0, 0), (1, 0, 0)),
+              Joint(None, "shaft", "cylindrical", (0.1, 0, 0), (1, 0, 0))]
+    r = mobility(["shaft"], joints)
+    assert r["gruebler_kutzbach"] == -2 and r["mobility"] == 2 and r["redundant"] == 4
