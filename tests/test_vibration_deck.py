@@ -70,7 +70,7 @@ def test_backlash_states_are_axial_sleeve_positions_from_the_axial_gaps(name):
     """min: the strut ends just touch ring 1 (sleeve offset = strut_ring_gap); nom: neutral;
     max: the same travel away from the ring (docs/vibration.md, vibration.toml)."""
     syn = catalog.load(name)
-    g_sr, g_st = syn.a("sleeve_ring_gap"), syn.a("strut_ring_gap")
+    g_sr, g_st = syn.a("sleeve_ring_chamfer_gap"), syn.a("strut_ring_gap")
     assert syn.a("sleeve_ring_clearance_min") == pytest.approx(g_sr - g_st)
     assert syn.a("sleeve_ring_clearance_nom") == pytest.approx(g_sr)
     assert syn.a("sleeve_ring_clearance_max") == pytest.approx(g_sr + g_st)

@@ -241,8 +241,6 @@ _ASSUMPTION_BOUNDS = {  # SI
     "ring_body_clearance": (0.0, 0.005),
     "ring_nose_gap": (0.0, 0.01),
     "ring_lug_strut_gap": (0.0, 0.005),
-    "ring_lug_width_ratio": (0.1, 1.0),
-    "sleeve_ring_gap": (0.0, 0.01),
     "blocker_dog_gap": (0.0, 0.01),
     "cbr_web_gap": (0.0, 0.01),
     "cbr_cone_relief": (1e-5, 0.005),
@@ -282,6 +280,18 @@ _ASSUMPTION_BOUNDS = {  # SI
     "keying_ring3": (-1, 1),
     "keying_clutch_body": (-1, 1),
     "submodel_mesh_size": (1e-3, 0.02),
+    # whole-mechanism multibody model (synchrofem/catalog/assumptions/mbd.toml)
+    "fork_mass": (0.01, 10.0),
+    "fork_pad_clearance": (0.0, 0.005),
+    "fork_compliance_stiffness": (1e4, 1e9),
+    "fork_damping_ratio": (0.0, 2.0),
+    "contact_penalty_stiffness": (1e5, 1e11),
+    "cone_penalty_stiffness": (1e5, 1e11),
+    "detent_ball_contact_stiffness": (1e4, 1e10),
+    "contact_damping_ratio": (0.0, 5.0),
+    "spline_friction_coefficient": (0.0, 0.5),
+    "friction_velocity_scale": (1e-8, 1e-2),
+    "dog_start_angle": (-6.3, 6.3),
 }
 
 

@@ -67,7 +67,7 @@ class Layout:
     ball_radius: float
     angles: tuple[float, ...]
     sleeve_width: float
-    cone_gap: float
+    cone_gap: float                # axial gap of each friction face in neutral (m)
 
 
 def _tooth_thickness(part: str, r: float, n: int, gap_angle: float) -> float:
@@ -108,9 +108,15 @@ def layout(syn: Synchronizer, backlash: str = "nom") -> Layout:
     x_front = _joint(syn, "sleeve", "cone1").position_m[0]
     x_cc = _joint(syn, f"cone{nc}", "cbr").position_m[0]
     b = a("cone_face_width")
-    gap = a("cone_axial_gap")
-    sw = 2 * (x_front - nc * gap - a("sleeve_ring_gap"))
-    _need("sleeve", "sleeve_ring_gap", sw > 4e-3, f"leaves a sleeve width of {sw * 1e3:.2f} mm")
+    # cone_axial_gap is ring 1's free travel from neutral to the seated stack (the shift
+    # model's ring travel before the oil film carries load): n_cones faces in series share it
+    gap = a("cone_axial_gap") / nc
+    # neutral: the sleeve's tooth tips sleeve_ring_chamfer_gap ahead of ring 1's blocker tips
+    # (ring 1 at rest, n_cones cone gaps behind its seated position): the same axial gap the
+    # shift model's detent sequence needs (mechanism.toml)
+    sw = 2 * (x_front - nc * gap - a("sleeve_ring_chamfer_gap"))
+    _need("sleeve", "sleeve_ring_chamfer_gap", sw > 4e-3,
+          f"leaves a sleeve width of {sw * 1e3:.2f} mm")
     return Layout(n_teeth=n, chamfer=a("blocker_chamfer_angle"), r_st=r_st, r_ht=r_st + h,
                   r_hr=r_st - c, r_sr=r_st + h + c, t_spline=t, t_ring=t_ring,
                   alpha=a("cone_half_angle"),
@@ -189,6 +195,31 @@ def sleeve_params(syn: Synchronizer, L: Layout | None = None, x_m: float = 0.0) 
                         groove_half_angle_rad=half, x_m=x_m)
 
 
+def lug_width(syn: Synchronizer, L: Layout, slot_width_m: float, lug_radius_m: float) -> float:
+    """Width of ring 1's indexing lugs, from the indexing they must give (one source with the
+    shift model's ``blocker_chamfer_depth``).
+
+    While the cone drags ring 1 against its lug walls (indexing), the ring stands turned by
+    the window phi = (slot - lug) / (2 r_lug) from the centred position, where the blocker
+    teeth face the sleeve gaps. A sleeve tooth apex then meets the ring's roof at the arc
+    e = pitch/2 - phi R_b from the roof apex and slides (e_end - e) / tan(beta) down the
+    chamfers until it passes at e_end = (t_sleeve + t_ring)/2 (both roofs). The window that
+    gives the turn-back travel d = blocker_chamfer_depth is phi = (pitch/2 - e_end +
+    d tan(beta)) / R_b, hence the lug width = slot - 2 r_lug phi."""
+    d, t = syn.a("blocker_chamfer_depth"), math.tan(L.chamfer)
+    pitch = 2 * math.pi * L.r_st / L.n_teeth
+    e_end = 0.5 * (L.t_spline + L.t_ring)
+    _need("ring1", "blocker_chamfer_depth", 0 < d * t < e_end,
+          f"{d * 1e3:.3g} mm of chamfer travel needs a landing {d * t * 1e3:.3g} mm down the "
+          f"roofs, which are {e_end * 1e3:.3g} mm deep (both teeth)")
+    phi = (0.5 * pitch - e_end + d * t) / L.r_st
+    width = slot_width_m - 2 * lug_radius_m * phi
+    _need("ring1", "blocker_chamfer_depth", 0.2 * slot_width_m < width < slot_width_m,
+          f"gives an indexing window of {phi * L.r_st * 1e3:.3g} mm at the pitch radius and a lug "
+          f"of {width * 1e3:.3g} mm in a {slot_width_m * 1e3:.3g} mm slot (must be 20-100 %)")
+    return width
+
+
 def ring_params(syn: Synchronizer, k: int, L: Layout | None = None, dx: float = 0.0) -> RingParams:
     """Ring k (1-based) of the cone chain: ring1 has the blocker teeth and the largest inner
     cone; ring k>1 carries cone k-1 outside and cone k inside."""
@@ -226,8 +257,9 @@ def ring_params(syn: Synchronizer, k: int, L: Layout | None = None, dx: float = 
     strut_end = hub_half - a("detent_strut_end_clearance")
     lug_len = (L.x_front - nc * L.cone_gap) - strut_end - a("ring_lug_strut_gap")
     slot_w = s["width"] + 2 * a("detent_slot_clearance")
-    lugs = Lugs(angles_rad=L.angles, width_m=a("ring_lug_width_ratio") * slot_w,
-                length_m=lug_len, r_lo_m=nose, r_hi_m=nose + 0.6 * (body - nose)) \
+    lug_lo, lug_hi = nose, nose + 0.6 * (body - nose)
+    lugs = Lugs(angles_rad=L.angles, width_m=lug_width(syn, L, slot_w, 0.5 * (lug_lo + lug_hi)),
+                length_m=lug_len, r_lo_m=lug_lo, r_hi_m=lug_hi) \
         if lug_len > 0.3e-3 else None  # lug top well below the tooth root: no sliver faces
     blocker = Blocker(length_m=length, root_r_m=L.r_hr, tip_r_m=L.r_ht,
                       eq_r_m=_eq_ext(L.r_hr, L.r_ht, L.n_teeth, L.t_ring), n_teeth=L.n_teeth,
@@ -339,7 +371,8 @@ def part_params(syn: Synchronizer, key: str, backlash: str = "nom"):
 def assembly_params(syn: Synchronizer, state: str = "neutral", backlash: str = "nom",
                     shafts: str | None = None, shaft_model: str = "beam"):
     """All parts in position. Neutral: sleeve centred on the hub, every friction interface open
-    by cone_axial_gap (ring k moved by -(n_cones - k + 1) gaps). Engaged: cones in contact,
+    by cone_axial_gap / n_cones (ring k moved by -(n_cones - k + 1) such gaps: ring 1 by the
+    whole cone_axial_gap). Engaged: cones in contact,
     sleeve shifted onto the dog teeth (dog_engagement_ratio), detent balls pressed down out of
     the groove."""
 

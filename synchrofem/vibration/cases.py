@@ -45,7 +45,7 @@ from synchrofem.store import params_hash
 from synchrofem.units import RPM_TO_RAD_S
 from synchrofem.vibration import model as mech
 
-MODEL_VERSION = 2
+MODEL_VERSION = 3
 F_MAX_HZ = 100.0          # thesis 4.2.2: "the range of interest ... is lower than 100 Hz"
 MONITOR = "sleeve:fork:ux"
 

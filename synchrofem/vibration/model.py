@@ -29,16 +29,16 @@ body between the two shafts; the ring is centred by its cone (the blocker teeth 
 clearance), so the link is off unless ``ring_on_sleeve``.
 
 Springs per backlash state (:data:`STATES`, thesis 4.2.2: three sleeve positions; axial
-sleeve-ring clearance ``c = sleeve_ring_clearance_<state>`` of vibration.toml, 0.2 / 0.5 /
-0.8 mm = sleeve_ring_gap - / + strut_ring_gap, sleeve offset toward the ring
-``e = sleeve_ring_gap - c``):
+sleeve-ring clearance ``c = sleeve_ring_clearance_<state>`` of vibration.toml, 1.7 / 2.0 /
+2.3 mm = sleeve_ring_chamfer_gap - / + strut_ring_gap, sleeve offset toward the ring
+``e = sleeve_ring_chamfer_gap - c``):
 
 | state | e | detent ball | strut - ring | ring - cone |
 | --- | --- | --- | --- | --- |
 | max | -0.3 mm = -strut_ring_gap | seated on both flanks (preloaded Hertz) | open | seated |
 | nom | 0 (neutral) | seated on both flanks | open | seated |
 | min | +0.3 mm = strut_ring_gap | seated on both flanks | closed (flat punch) | seated |
-| flank | beyond | on one flank (detent spring) | closed | seated |
+| flank | strut_ring_gap + half the ramp travel | on one flank (detent spring) | closed | seated |
 
 ``flank`` is the pre-synchronization position of the shift model (struts held by the ring,
 sleeve riding the balls up their flanks): the only state in which the detent spring acts
@@ -276,13 +276,17 @@ def state_geometry(syn, state: str) -> dict:
     if state not in STATES:
         raise InputError("backlash", f"must be one of {', '.join(STATES)}, got {state!r}")
     a = syn.a
-    g_sr, g_st = a("sleeve_ring_gap"), a("strut_ring_gap")
-    c = a(f"sleeve_ring_clearance_{state}") if state != "flank" else 0.0
-    e = g_sr - c
+    g_sr, g_st = a("sleeve_ring_chamfer_gap"), a("strut_ring_gap")
+    if state == "flank":
+        # pre-synchronization: the struts rest on ring 1 (after strut_ring_gap) and the sleeve
+        # rides the balls half way up their flanks (the ramp travel is depth / tan(theta))
+        e = g_st + 0.5 * a("detent_groove_depth") / math.tan(a("detent_ramp_angle"))
+    else:
+        e = g_sr - a(f"sleeve_ring_clearance_{state}")
     struts_on_ring = e >= g_st - 1e-12
     if state != "flank" and e > g_st + 1e-9:
-        warn(f"backlash {state}: sleeve_ring_clearance_{state} = {c * 1e3:.3g} mm puts the "
-             f"sleeve {e * 1e3:.3g} mm off neutral, beyond strut_ring_gap = {g_st * 1e3:.3g} "
+        warn(f"backlash {state}: sleeve_ring_clearance_{state} = {(g_sr - e) * 1e3:.3g} mm puts "
+             f"the sleeve {e * 1e3:.3g} mm off neutral, beyond strut_ring_gap = {g_st * 1e3:.3g} "
              "mm: the struts would press ring 1 off its seat; modelled as struts on the ring")
     return {"sleeve_offset_m": e, "sleeve_ring_clearance_m": max(g_sr - e, 0.0),
             "ball": "one flank" if state == "flank" else "both flanks",
