@@ -13,7 +13,6 @@ created (InputError naming the option otherwise).
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import hashlib
 import io
@@ -246,23 +245,3 @@ def check_writable(path: str | os.PathLike, parameter: str, folder: bool = False
                          "not a folder")
     _probe(anc, parameter, repr(str(p)))
     return p
-
-
-def csv_text(header: list[str], rows) -> str:
-    """CSV text with floats at 6 significant digits."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    for r in rows:
-        w.writerow([f"{x:.6g}" if isinstance(x, float) else x for x in r])
-    return buf.getvalue()
-
-
-def atomic_write_csv(path: str | os.PathLike, header: list[str], rows) -> Path:
-    return atomic_write_text(path, csv_text(header, rows))
-
-
-def read_csv(path: str | os.PathLike) -> list[dict]:
-    """Rows of a CSV file as dicts of strings."""
-    with Path(path).open(newline="") as f:
-        return list(csv.DictReader(f))

@@ -49,8 +49,6 @@ EXPENSIVE = [
 KNOWN_GAPS = {
     "mbd": "synchrofem/cli/mbd.py: --frames and --dog-angle-seed are bare type=int "
            "(use synchrofem.cli.integer with a plausible range)",
-    "submodel": "synchrofem/cli/submodel.py: --steps is a bare type=int (use "
-                "synchrofem.cli.integer with a plausible range)",
 }
 BUDGET_S = 20       # no single example may take longer (an expensive path not stubbed)
 

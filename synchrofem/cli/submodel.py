@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from synchrofem.cli import integer
 from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
 from synchrofem.errors import InputError
 from synchrofem.store import to_json
@@ -34,8 +35,6 @@ def _run(args) -> int:
         if not (args.tolerance_deg >= 0 and math.isfinite(args.tolerance_deg)):
             raise InputError("tolerance_deg", f"must be >= 0 deg, got {args.tolerance_deg:g}")
         tol = math.radians(args.tolerance_deg)
-    if args.steps < 1:
-        raise InputError("steps", f"must be >= 1, got {args.steps}")
     r = run(args.synchronizer, **condition_kwargs(args), tolerance=args.tolerance,
             size_m=size, detail=args.detail, keying=_keying(args.keying),
             oil_film=args.oil_film, friction_coupling=args.friction_coupling, steps=args.steps,
@@ -78,6 +77,7 @@ def register(sub) -> None:
                    help="squeeze-film approach before solid contact (off as in the thesis)")
     p.add_argument("--friction-coupling", dest="friction_coupling", action="store_true",
                    help="include the friction traction in the normal contact problem")
-    p.add_argument("--steps", type=int, default=24, help="contact solves over the force ramp")
+    p.add_argument("--steps", type=integer(1, 10000), default=24,
+                   help="contact solves over the force ramp (1-10000)")
     p.add_argument("--out", help="folder for the summary JSON, histories CSV, pressure VTU/PNG")
     p.set_defaults(func=_run)

@@ -31,9 +31,11 @@ from __future__ import annotations
 from pathlib import Path
 
 from synchrofem import catalog
+from synchrofem.cli import input_file, number, output_dir
 from synchrofem.errors import InputError
 from synchrofem.fe.deck import read_modal_dynamic_deck, run_modal_dynamic_deck
-from synchrofem.store import atomic_write_csv, atomic_write_json, to_json
+from synchrofem.store import atomic_write_json, to_json
+from synchrofem.table import write_rows
 from synchrofem.vibration.cases import CaseSpec, run_case, write_case_deck
 from synchrofem.vibration.model import BEARINGS, SHAFT_MODELS, STATES
 
@@ -102,7 +104,7 @@ def _synchronizer_case(args) -> int:
     if args.out:
         out = Path(args.out)
         atomic_write_json(out / "case.json", s)
-        atomic_write_csv(out / "history.csv", ["time_s", "ux_m", "elastic_ux_m"],
+        write_rows(out / "history.csv", ["time_s", "ux_m", "elastic_ux_m"],
                          [[float(t), float(u), float(e)] for t, u, e in
                           zip(res.times, res.displacement_m, res.elastic_m)])
         res.spectrum.to_csv(out / "spectrum.csv")
@@ -159,18 +161,21 @@ def _run(args) -> int:
 def register(sub) -> None:
     p = sub.add_parser("transient", help="transient response by modal superposition",
                        description=__doc__.split("\n\n")[0])
-    p.add_argument("--mesh", help="Abaqus/CalculiX deck with *FREQUENCY and *MODAL DYNAMIC")
+    p.add_argument("--mesh", type=input_file,
+                   help="Abaqus/CalculiX deck with *FREQUENCY and *MODAL DYNAMIC")
     p.add_argument("--backend", default="auto", choices=["auto", "pardiso", "superlu"])
     p.add_argument("--synchronizer", help=f"one of {', '.join(catalog.names())}")
     p.add_argument("--shafts", help="Table 3.6 configuration (default Lmax-Dmax)")
     p.add_argument("--backlash", help=f"one of {', '.join(STATES)} (default nom)")
     p.add_argument("--bearing", help=f"far input bearing: {' or '.join(BEARINGS)}")
-    p.add_argument("--damping-ratio", type=float, help="direct modal damping (default 0.02)")
+    p.add_argument("--damping-ratio", type=number(0.0, 0.99),
+                   help="direct modal damping ratio, 0-0.99 (default 0.02)")
     p.add_argument("--rayleigh", help="ALPHA,BETA of C = alpha M + beta K")
     p.add_argument("--shaft-model", help=f"{' or '.join(SHAFT_MODELS)} (default beam; solid: "
                    "P2 tetrahedra, the variant written for CalculiX)")
     p.add_argument("--write-inp", help="write the case (solid shafts) as a CalculiX deck .inp "
                    "instead of running it")
-    p.add_argument("--out", help="folder for the case's JSON, CSV, PNG and modes.npz")
+    p.add_argument("--out", type=output_dir,
+                   help="folder for the case's JSON, CSV, PNG and modes.npz")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_run)

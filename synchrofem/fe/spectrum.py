@@ -40,7 +40,8 @@ import scipy.signal
 
 from synchrofem.errors import InputError, require_positive
 from synchrofem.plotting import plt
-from synchrofem.store import atomic_savefig, atomic_write_csv
+from synchrofem.store import atomic_savefig
+from synchrofem.table import write_rows
 
 WINDOWS = ("rect", "hann", "hamming", "blackman", "flattop")
 PEAK_METHODS = ("jacobsen", "hann", "quadratic")
@@ -195,7 +196,7 @@ class Spectrum:
         s = self.summary()
         head = (f"frequency_hz (window={s['window']} T={s['record_length_s']:.6g}s "
                 f"df={s['df_hz']:.6g}Hz n_fft={s['n_fft']})")
-        return atomic_write_csv(path, [head, "amplitude"],
+        return write_rows(path, [head, "amplitude"],
                                 [[float(a), float(b)] for a, b in zip(self.frequencies_hz,
                                                                       self.amplitude)])
 

@@ -70,7 +70,8 @@ from synchrofem.fe.groups import p2_basis
 from synchrofem.fe.loads import BaseMotion, Load
 from synchrofem.fe.system import rigid_body_modes
 from synchrofem.plotting import plt
-from synchrofem.store import atomic_savefig, atomic_write_csv
+from synchrofem.store import atomic_savefig
+from synchrofem.table import write_rows
 
 QUANTITIES = ("displacement", "velocity", "acceleration")
 
@@ -319,7 +320,7 @@ class TransientResult:
                 header += [f"{name}:{lab}:{tag}" for lab in pr.labels]
                 cols += list(h.T)
         rows = np.column_stack(cols)
-        return atomic_write_csv(path, header, [[float(x) for x in r] for r in rows])
+        return write_rows(path, header, [[float(x) for x in r] for r in rows])
 
     def plot(self, path, quantity: str = "displacement", frame: str = "relative"):
         """PNG of the histories of every probe row."""
