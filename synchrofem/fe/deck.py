@@ -65,7 +65,14 @@ import scipy.sparse as sp
 from synchrofem.errors import InputError, read_input_text
 from synchrofem.fe import constraints as con
 from synchrofem.fe.damping import DirectDamping, RayleighDamping
-from synchrofem.fe.inp import InpModel, _blocks, _ints, _keyword, read_inp, write_inp
+from synchrofem.fe.inp import (
+    InpModel,
+    keyword_blocks,
+    parse_keyword,
+    read_inp,
+    set_members,
+    write_inp,
+)
 from synchrofem.fe.loads import Amplitude, Load, nodal_force
 from synchrofem.fe.modal import ModalResult, solve_modal
 from synchrofem.fe.solid import solid_model
@@ -149,7 +156,7 @@ def _read_solid(path: Path, text: str) -> InpModel:
     for line in text.splitlines():
         s = line.strip()
         if s.startswith("*") and not s.startswith("**"):
-            kw, opts = _keyword(s)
+            kw, opts = parse_keyword(s)
             skip = kw == "ELEMENT" and opts.get("TYPE", "").upper() in POINT_ELEMENTS
             if skip:
                 out.append("** point element block")
@@ -203,7 +210,7 @@ def read_modal_dynamic_deck(path) -> ModalDynamicDeck:
     """Parse a deck (module doc); one-line InputError for anything not supported."""
     path = Path(path)
     text = read_input_text("mesh", path, "Abaqus/CalculiX deck")
-    blocks = list(_blocks(text))
+    blocks = list(keyword_blocks(text))
     solid = any(kw == "ELEMENT" and opts.get("TYPE", "").upper() not in POINT_ELEMENTS
                 for kw, opts, _ in blocks)
     model = _read_solid(path, text) if solid else None   # raises for a bad mesh
@@ -313,7 +320,7 @@ def read_modal_dynamic_deck(path) -> ModalDynamicDeck:
 
         if kw == "NSET":
             name = opts.get("NSET", "").upper()
-            nsets.setdefault(name, []).extend(_ints(data, "GENERATE" in opts))
+            nsets.setdefault(name, []).extend(set_members(data, "GENERATE" in opts))
         elif kw == "ELEMENT" and opts.get("TYPE", "").upper() in POINT_ELEMENTS:
             etype = opts["TYPE"].upper()
             per = 1 if etype == "MASS" else 2

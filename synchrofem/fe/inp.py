@@ -180,7 +180,7 @@ def write_inp(path, mesh: meshio.Mesh, materials: Mapping, *, frequency_modes: i
 # --------------------------------------------------------------------------------------------
 # reader
 # --------------------------------------------------------------------------------------------
-def _keyword(line: str):
+def parse_keyword(line: str):
     parts = [p.strip() for p in line[1:].split(",")]
     opts = {}
     for p in parts[1:]:
@@ -192,13 +192,13 @@ def _keyword(line: str):
     return parts[0].upper(), opts
 
 
-def _blocks(text: str):
+def keyword_blocks(text: str):
     """Yield (keyword, options, data lines) for every keyword of the deck."""
-    for kw, opts, data, _ in _numbered_blocks(text):
+    for kw, opts, data, _ in numbered_blocks(text):
         yield kw, opts, data
 
 
-def _numbered_blocks(text: str):
+def numbered_blocks(text: str):
     """Yield (keyword, options, data lines, line number of the keyword) for every keyword."""
     kw, opts, data, at = None, {}, [], 0
     for number, raw in enumerate(text.splitlines(), start=1):
@@ -208,7 +208,7 @@ def _numbered_blocks(text: str):
         if line.startswith("*"):
             if kw is not None:
                 yield kw, opts, data, at
-            kw, opts = _keyword(line)
+            kw, opts = parse_keyword(line)
             data, at = [], number
         elif kw is not None:
             data.append(line)
@@ -216,7 +216,7 @@ def _numbered_blocks(text: str):
         yield kw, opts, data, at
 
 
-def _ints(data, generate: bool) -> list[int]:
+def set_members(data, generate: bool) -> list[int]:
     vals = [int(float(v)) for line in data for v in line.split(",") if v.strip()]
     if not generate:
         return vals
@@ -254,7 +254,7 @@ def read_inp(path) -> InpModel:
     sections: list[tuple[str, str]] = []
     nfreq = None
     cur_mat = None
-    for kw, opts, data, at in _numbered_blocks(text):
+    for kw, opts, data, at in numbered_blocks(text):
         data = [line for line in data if line]
         try:
             if kw == "NODE":
@@ -281,10 +281,10 @@ def read_inp(path) -> InpModel:
                 elsets.setdefault(es, []).extend(r[0] for r in rows)
             elif kw == "ELSET":
                 elsets.setdefault(_option(opts, "ELSET", kw), []).extend(
-                    _ints(data, "GENERATE" in opts))
+                    set_members(data, "GENERATE" in opts))
             elif kw == "NSET":
                 nsets.setdefault(_option(opts, "NSET", kw), []).extend(
-                    _ints(data, "GENERATE" in opts))
+                    set_members(data, "GENERATE" in opts))
             elif kw == "MATERIAL":
                 cur_mat = _option(opts, "NAME", kw)
                 mats[cur_mat] = {}
