@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from synchrofem import catalog, montecarlo
+from synchrofem import catalog, conditions, montecarlo
 from synchrofem.cli import main
 from synchrofem.design import blocking_margin
 from synchrofem.errors import InputError
@@ -93,15 +93,16 @@ def test_blocking_lost_below_the_unit_margin_friction():
                              syn.a("blocker_friction_coefficient"))
     assert direct == pytest.approx(1.0, rel=1e-12)
     assert margins("SC-74", 2 * mu1) == pytest.approx(2.0, rel=1e-12)
-    p = stats.norm.cdf(mu1, loc=0.06, scale=0.02)           # about 4.4 %, minus the mu <= 0 part
-    p_trunc = (p - stats.norm.cdf(0, 0.06, 0.02)) / stats.norm.sf(0, 0.06, 0.02)
+    lo = conditions.BOUNDS["mu"][0]      # samples below the conditions' bound are rejected
+    p = stats.norm.cdf(mu1, loc=0.06, scale=0.02)           # about 4.4 %, minus the rejected part
+    p_trunc = (p - stats.norm.cdf(lo, 0.06, 0.02)) / stats.norm.sf(lo, 0.06, 0.02)
     n = r.n
     assert abs(r.p_blocking_lost["estimate"] - p_trunc) < 4 * math.sqrt(p_trunc * (1 - p_trunc)
                                                                         / n)
-    # the rejected samples are the mu <= 0 tail of the normal (0.13 %)
-    q = stats.norm.cdf(0, 0.06, 0.02)
+    # the rejected samples are the mu < lo tail of the normal (0.16 %)
+    q = stats.norm.cdf(lo, 0.06, 0.02)
     assert abs(r.rejected - q * spec.samples) < 4 * math.sqrt(q * (1 - q) * spec.samples)
-    assert np.all(r.samples["mu"] > 0)
+    assert np.all(r.samples["mu"] >= lo)
 
 
 def test_estimator_error_falls_as_one_over_sqrt_n():
