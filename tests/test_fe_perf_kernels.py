@@ -1,5 +1,6 @@
-"""Correctness of the fast paths: vectorized tet kernel vs scikit-fem, PARDISO binding, shifted
-upper triangle, norm estimate, refinement. (Timings live in synchrofem/bench/modal.py.)"""
+"""Correctness of the fast paths: vectorized tet kernel vs scikit-fem, PARDISO binding (CSR and
+3 x 3 block storage), shifted upper (block) triangle, norm estimate, refinement. (Timings live in
+synchrofem/bench/modal.py; solve_eigen against dense eigh in tests/test_fe_eigen.py.)"""
 
 import numpy as np
 import pytest
@@ -88,25 +89,38 @@ def _spd_pencil():
 
 def test_upper_shifted_equals_triu_including_empty_rows():
     K, M = _spd_pencil()
-    U = eigen.upper_shifted(K, M, -7.5, rows_per_chunk=97)
-    assert abs(U - sp.triu(K + 7.5 * M)).max() == 0.0
+    A = sp.triu(K + 7.5 * M)
+    U = eigen.upper_shifted(K, M, -7.5, rows_per_chunk=97)      # node blocks: block storage
+    assert sp.isspmatrix_bsr(U) and U.blocksize == (3, 3)
+    rows = np.repeat(np.arange(U.shape[0] // 3), np.diff(U.indptr))
+    assert np.all(U.indices >= rows)                            # upper block triangle
+    assert abs(sp.triu(U.tocsr()) - A).max() == 0.0             # same upper triangle
+    D = U.tocsr() - A                                           # + lower parts of diagonal blocks
+    assert abs(D - sp.tril(sp.block_diag([np.ones((3, 3))] * (U.shape[0] // 3))
+                           .multiply(K + 7.5 * M), -1)).max() == 0.0
+    C = eigen.upper_shifted(K, M, -7.5, rows_per_chunk=97, block=None)
+    assert sp.isspmatrix_csr(C) and abs(C - A).max() == 0.0
     R = sp.random(30, 30, 0.2, random_state=2, format="lil")
     R[[0, 17, 29], :] = 0
     R = sp.csr_matrix(R)
-    assert abs(eigen.upper_shifted(R, 0 * R, 0.0, rows_per_chunk=7) - sp.triu(R)).max() == 0.0
+    for block in (3, None):          # scattered pattern: CSR even when blocks are allowed
+        U = eigen.upper_shifted(R, 0 * R, 0.0, rows_per_chunk=7, block=block)
+        assert sp.isspmatrix_csr(U) and abs(U - sp.triu(R)).max() == 0.0
 
 
 @needs_pardiso
 @pytest.mark.parametrize("mtype", [2, -2])
-def test_pardiso_factor_solves_like_superlu(mtype):
+@pytest.mark.parametrize("block", [3, None])
+def test_pardiso_factor_solves_like_superlu(mtype, block):
     K, M = _spd_pencil()
     sigma = -50.0 if mtype == 2 else float(np.sort(spla.eigsh(K, 12, M, sigma=-1.0)[0])[9])
     A = (K - sigma * M).tocsr()
-    f = pardiso.PardisoFactor(eigen.upper_shifted(K, M, sigma), mtype)
+    f = pardiso.PardisoFactor(eigen.upper_shifted(K, M, sigma, block=block), mtype)
+    assert f.block == (block or 1) and f.mtype == mtype
     B = np.random.default_rng(0).standard_normal((A.shape[0], 3))
     X = f.solve(B)
     X0 = spla.splu(A.tocsc()).solve(B)
-    nA = eigen.norm2_estimate(A)
+    nA = eigen.norm2_estimate(A, 20)
 
     def backward(X):    # normwise backward error per column
         return (np.linalg.norm(A @ X - B, axis=0)
@@ -124,12 +138,14 @@ def test_pardiso_factor_solves_like_superlu(mtype):
         f.solve(B)
 
 
-def test_norm2_estimate_is_a_tight_lower_bound():
+@pytest.mark.parametrize("steps, rtol", [(20, 1e-3), (12, 2e-2)])
+def test_norm2_estimate_is_a_tight_lower_bound(steps, rtol):
     K, M = _spd_pencil()
-    for A in (K[:300, :300], M[:300, :300]):          # principal blocks: symmetric, sparse
-        exact = np.abs(np.linalg.eigvalsh(A.toarray())).max()
-        est = eigen.norm2_estimate(A)
-        assert est <= exact * (1 + 1e-12) and est >= exact * (1 - 1e-3)
+    for A in (K[:300, :300], M[:300, :300], K, M):    # principal blocks: symmetric, sparse
+        exact = (np.abs(np.linalg.eigvalsh(A.toarray())).max() if A.shape[0] <= 300
+                 else abs(spla.eigsh(A, 1, which="LM", tol=1e-14)[0][0]))
+        est = eigen.norm2_estimate(A, steps)
+        assert est <= exact * (1 + 1e-12) and est >= exact * (1 - rtol)
 
 
 @pytest.mark.parametrize("backend", eigen.available_backends())
@@ -163,3 +179,6 @@ def test_band_mode_uses_indefinite_factorization():
     band = eigen.solve_eigen(K, M, 12, band_hz=(0.9 * f[6], 1.01 * f[9]))
     assert np.allclose(band.eigenvalues, low.eigenvalues[6:10], rtol=1e-10)
     assert band.backward_errors.max() < 1e-8
+    if band.backend == "pardiso":     # Bunch-Kaufman; its inertia: the 6 rigid modes lie below
+        assert band.factor_info["mtype"] == -2 and low.factor_info["mtype"] == 2
+        assert band.factor_info["negative_eigenvalues"] == 6

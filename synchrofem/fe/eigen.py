@@ -1,41 +1,90 @@
 """Generalized symmetric eigenproblem K phi = lambda M phi by shift-invert Lanczos.
 
-* Factorization of ``K - sigma M`` (:func:`factorize`): Intel MKL PARDISO (MKL from the optional
-  ``pypardiso``, called through :mod:`synchrofem.fe.pardiso`: upper triangle only, METIS
-  ordering, factorized once, phase-33 solves with no per-call checks or copies; Cholesky
-  ``mtype=2`` when ``K - sigma M`` is positive definite, Bunch-Kaufman ``mtype=-2`` for a shift
-  inside the spectrum) when it is installed, SciPy's SuperLU otherwise (``backend="superlu"``).
-* ARPACK (``scipy.sparse.linalg.eigsh``, mode 3, ``tol=0`` i.e. machine precision) with that
-  factorization, ``k = n_modes + guard`` Ritz pairs (guard vectors: a degenerate pair at the
-  end of the wanted range is resolved and :func:`refine` converges fast) and ``ncv = 2k + 1``.
+* Factorization of ``A = K - sigma M`` (:func:`factorize`): Intel MKL PARDISO (MKL from the
+  optional ``pypardiso``, called through :mod:`synchrofem.fe.pardiso`: upper triangle only, as
+  3 x 3 block CSR when ``A`` is made of node blocks (:func:`upper_shifted`), METIS ordering,
+  factorized once, phase-33 solves with no per-call checks or copies; Cholesky ``mtype=2`` when
+  ``A`` is positive definite, Bunch-Kaufman ``mtype=-2`` for a shift inside the spectrum,
+  recorded as ``factor_info["mtype"]``) when it is installed, SciPy's SuperLU otherwise
+  (``backend="superlu"``).
+* ARPACK (``scipy.sparse.linalg.eigsh``, mode 3) with that factorization, ``k = n_modes +
+  guard`` Ritz pairs (guard vectors: a degenerate pair at the end of the wanted range is
+  resolved and :func:`refine` converges fast), ``ncv = 2k + 1`` and relative Ritz tolerance
+  ``tol = 1e-10`` (ARPACK's own tolerance, on the transformed eigenvalue): the flexible Ritz
+  vectors' accuracy is limited by the shift anyway (see :func:`refine`), which brings every
+  wanted mode to a backward error of 1e-12 or below; machine precision (``tol=0``) costs a
+  quarter more solves for the same final result.
   The shift is negative, ``sigma = -(2 pi shift_hz)^2``: every eigenvalue of a positive
   semi-definite pencil is >= 0 > sigma, so the modes nearest sigma are exactly the lowest ones,
   rigid modes included, and ``K - sigma M`` is positive definite even for a free body.
 * Modes are mass-normalized (phi^T M phi = 1). Every mode's normwise backward error
   ``||K phi - lambda M phi|| / ((||K|| + |lambda| ||M||) ||phi||)`` (2-norms; ||K||_2 and
-  ||M||_2 are the largest Ritz values of 20 Lanczos steps, which lie below the norm, so the
-  reported error is an upper estimate) is returned; :func:`refine` (one block inverse iteration
-  plus Rayleigh-Ritz, only when needed) brings it to 1e-12 or below.
+  ||M||_2 are the largest Ritz values of 12 Lanczos steps, which lie below the norm, so the
+  reported error is an upper estimate) is returned.
 * A mode is rigid when ``|lambda| <= rigid_rtol * ||K||_2 / ||M||_2`` (default 1e-12: far
   below any flexible mode of a meshed part, far above rounding, documented in docs/modal.md).
+
+Verified against dense ``scipy.linalg.eigh`` (free, constrained and exactly degenerate pencils,
+every backend, band mode with its inertia count) in ``tests/test_fe_eigen.py``.
 """
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from synchrofem.errors import InputError
 from synchrofem.fe import heap, pardiso
 
+BLOCK = 3           # DOFs per node block of a solid (x, y, z): PARDISO's block CSR storage
+BLOCK_FILL = 1.25   # block storage is used when it stores at most this many entries per nonzero
+
 
 def available_backends() -> tuple[str, ...]:
     return (("pardiso",) if pardiso.available() else ()) + ("superlu",)
+
+
+@contextlib.contextmanager
+def blas_threads(count: int = 1):
+    """OpenBLAS (numpy's and SciPy's copies, as loaded in this process) with ``count`` threads
+    in the calling thread while the block runs, restored afterwards
+    (``openblas_set_num_threads_local``, OpenBLAS >= 0.3.27; a no-op where it is absent).
+
+    Why: between two PARDISO solves ARPACK runs small BLAS-2 operations (its
+    reorthogonalization, n x ncv) and the refinement a few dense products. With OpenBLAS's own
+    thread pool on the cores where MKL's OpenMP threads are still spinning after the solve
+    (``KMP_BLOCKTIME``), each of those calls waits for a core: at 112k DOF on 2 cores the 30
+    ARPACK iterations took 2.5-2.8 s with 2 OpenBLAS threads and 1.3-1.4 s with one
+    (synchrofem/bench/modal.py), while the solves keep both MKL threads."""
+    setters = []
+    try:
+        with open("/proc/self/maps") as f:
+            paths = sorted({line.split()[-1] for line in f
+                            if "openblas" in line.lower() and "/" in line})
+    except OSError:        # pragma: no cover - not Linux
+        paths = []
+    for path in paths:
+        try:
+            fn = ctypes.CDLL(path).openblas_set_num_threads_local
+        except (OSError, AttributeError):
+            continue
+        fn.restype, fn.argtypes = ctypes.c_int, [ctypes.c_int]
+        setters.append(fn)
+    old = [fn(int(count)) for fn in setters]
+    try:
+        yield len(setters)
+    finally:
+        for fn, n in zip(setters, old):
+            fn(n)
 
 
 class Factor:
@@ -58,7 +107,11 @@ def factorize(A: sp.spmatrix, backend: str = "auto", *, indefinite: bool = False
               ) -> tuple[Factor, str]:
     """Return (solve(b) -> x, backend name) for a symmetric ``A`` (positive definite unless
     ``indefinite``). PARDISO reads only the upper triangle, so ``A`` may be given as its upper
-    triangle (``sp.triu``) for that backend; SuperLU needs the full matrix."""
+    triangle (``sp.triu``) or upper block triangle (:func:`upper_shifted`) for that backend;
+    SuperLU needs the full matrix. ``Factor.info``: ``factor_nnz``; for PARDISO also
+    ``mtype`` (2 Cholesky, -2 Bunch-Kaufman), ``block`` (1 = CSR, 3 = 3 x 3 block CSR),
+    ``factor_memory_MiB``, ``negative_eigenvalues`` (inertia, ``mtype=-2``),
+    ``perturbed_pivots``."""
     if backend not in ("auto", "pardiso", "superlu"):
         raise InputError("backend", f"must be auto, pardiso or superlu, got {backend!r}")
     if backend == "auto":
@@ -67,7 +120,10 @@ def factorize(A: sp.spmatrix, backend: str = "auto", *, indefinite: bool = False
         if not pardiso.available():
             raise InputError("backend", "pardiso needs the optional package pypardiso")
         f = pardiso.PardisoFactor(A, -2 if indefinite else 2)
-        info = {"factor_nnz": f.factor_nnz, "factor_memory_MiB": f.peak_memory_kb / 1024}
+        info = {"factor_nnz": f.factor_nnz, "factor_memory_MiB": f.peak_memory_kb / 1024,
+                "mtype": f.mtype, "block": f.block,
+                "negative_eigenvalues": f.negative_eigenvalues,
+                "perturbed_pivots": f.perturbed_pivots}
         return Factor(f.solve, "pardiso", f.free, info), "pardiso"
     lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A",
                    options={"SymmetricMode": True}, diag_pivot_thresh=0.0)
@@ -76,34 +132,59 @@ def factorize(A: sp.spmatrix, backend: str = "auto", *, indefinite: bool = False
 
 
 def upper_shifted(K: sp.csr_matrix, M: sp.csr_matrix, sigma: float,
-                  rows_per_chunk: int = 16384) -> sp.csr_matrix:
-    """Upper triangle (with diagonal) of ``K - sigma M`` as CSR, built in row blocks so that
-    neither the full shifted matrix nor COO triplets (``sp.triu``) are ever formed."""
+                  rows_per_chunk: int = 16383, block: int | None = BLOCK) -> sp.spmatrix:
+    """Upper triangle of the symmetric ``A = K - sigma M``, built in row blocks so that neither
+    the full shifted matrix nor COO triplets (``sp.triu``) are ever formed.
+
+    With ``block`` (default 3), when ``A`` is made of ``block x block`` node blocks (a solid's
+    pattern: every node pair couples all three components; at most :data:`BLOCK_FILL` stored
+    entries per nonzero), the result is the upper *block* triangle as ``sp.bsr_matrix``
+    (diagonal blocks whole), which PARDISO factorizes with node-level ordering and symbolic
+    analysis; otherwise (``block=None``, a DOF count not a multiple of ``block``, or the
+    pattern of a constrained system with partly eliminated nodes) CSR with the diagonal."""
+    n = K.shape[0]
+    b = block if block and block > 1 and n % block == 0 else 1
+    U = _upper(K, M, sigma, max(b, rows_per_chunk // b * b), b)
+    return U if U is not None else _upper(K, M, sigma, rows_per_chunk, 1)
+
+
+def _upper(K, M, sigma, rows: int, b: int):
+    """:func:`upper_shifted` with ``b x b`` blocks (``b = 1``: CSR); None as soon as the
+    block storage would exceed :data:`BLOCK_FILL` entries per nonzero."""
     n = K.shape[0]
     data, indices, counts = [], [], []
-    for r0 in range(0, n, rows_per_chunk):
-        r1 = min(n, r0 + rows_per_chunk)
+    stored = nonzero = 0
+    for r0 in range(0, n, rows):
+        r1 = min(n, r0 + rows)
         A = (K[r0:r1] - sigma * M[r0:r1]).tocsr()
+        if b > 1:
+            nonzero += A.nnz
+            A = A.tobsr(blocksize=(b, b))
+            stored += A.data.size
+            if stored > BLOCK_FILL * max(nonzero, 1):
+                return None
         A.sort_indices()
-        rows = np.repeat(np.arange(r0, r1), np.diff(A.indptr))
-        keep = A.indices >= rows
+        brow = np.repeat(np.arange(r0 // b, r1 // b), np.diff(A.indptr))
+        keep = A.indices >= brow
         data.append(A.data[keep])
         indices.append(A.indices[keep])
-        counts.append(np.bincount(rows[keep] - r0, minlength=r1 - r0))
-    indptr = np.zeros(n + 1, dtype=np.int64)
+        counts.append(np.bincount(brow[keep] - r0 // b, minlength=(r1 - r0) // b))
+    indptr = np.zeros(n // b + 1, dtype=np.int64)
     np.cumsum(np.concatenate(counts), out=indptr[1:])
     itype = np.int32 if indptr[-1] < np.iinfo(np.int32).max else np.int64
-    U = sp.csr_matrix((np.concatenate(data), np.concatenate(indices).astype(itype),
-                       indptr.astype(itype)), shape=K.shape)
+    arrays = (np.concatenate(data), np.concatenate(indices).astype(itype), indptr.astype(itype))
+    U = (sp.bsr_matrix(arrays, shape=K.shape, blocksize=(b, b)) if b > 1
+         else sp.csr_matrix(arrays, shape=K.shape))
     U.has_sorted_indices = True
     return U
 
 
-def norm2_estimate(A: sp.spmatrix, steps: int = 20) -> float:
+def norm2_estimate(A: sp.spmatrix, steps: int = 12) -> float:
     """||A||_2 of a symmetric matrix from below: the largest |Ritz value| of ``steps`` Lanczos
     steps (full reorthogonalization, fixed start vector). Ritz values lie inside the spectrum,
     so the estimate never exceeds the norm; for the extreme eigenvalue of a stiffness or mass
-    matrix 20 steps give it to about 1e-4."""
+    matrix 12 steps give it to about 1 % (20 steps: 1e-4), which is all a backward error needs
+    (tests/test_fe_perf_kernels.py checks the bound)."""
     n = A.shape[0]
     if n <= max(3, steps):
         return float(np.linalg.norm(A.toarray(), 2))
@@ -126,6 +207,11 @@ def norm2_estimate(A: sp.spmatrix, steps: int = 20) -> float:
     return float(np.abs(np.linalg.eigvalsh(T)).max())
 
 
+def _norms(K, M) -> tuple[float, float]:
+    with blas_threads(1):
+        return norm2_estimate(K), norm2_estimate(M)
+
+
 @dataclass(frozen=True)
 class EigenSolution:
     eigenvalues: np.ndarray          # lambda = omega^2 (rad^2/s^2), ascending
@@ -139,7 +225,7 @@ class EigenSolution:
     factor_info: Mapping[str, float] = field(default_factory=dict)   # nnz, MiB, ARPACK sizes
 
 
-GROUP = 4   # columns per sparse block product / PARDISO solve in the post-processing
+GROUP = 8   # columns per sparse block product in the post-processing (n x 8 temporaries)
 
 
 def _groups(k: int, size: int = GROUP):
@@ -152,14 +238,29 @@ def backward_errors(K, M, lam, phi, norm_K, norm_M, *, Kphi=None, Mphi=None) -> 
     lam = np.asarray(lam, float)
     out = np.empty(phi.shape[1])
     for g in _groups(phi.shape[1]):
-        kp = K @ phi[:, g] if Kphi is None else Kphi[:, g]
-        mp = M @ phi[:, g] if Mphi is None else Mphi[:, g]
-        out[g] = np.linalg.norm(kp - mp * lam[None, g], axis=0)
+        r = K @ phi[:, g] if Kphi is None else np.array(Kphi[:, g])
+        mp = M @ phi[:, g] if Mphi is None else np.array(Mphi[:, g])
+        mp *= lam[None, g]
+        r -= mp
+        del mp
+        out[g] = np.linalg.norm(r, axis=0)
     return out / ((norm_K + np.abs(lam) * norm_M) * np.linalg.norm(phi, axis=0))
 
 
-def _normalize(M, phi):
-    return phi / np.sqrt(np.einsum("ij,ij->j", phi, M @ phi))[None, :]
+def _mprod(M, X) -> np.ndarray:
+    """M @ X a few columns at a time, into one (n, k) array."""
+    out = np.empty(X.shape, order="F")
+    for g in _groups(X.shape[1]):
+        out[:, g] = M @ X[:, g]
+    return out
+
+
+def _mass_scale(M, phi) -> np.ndarray:
+    """1 / sqrt(phi_i^T M phi_i) per column, a few columns at a time."""
+    d = np.empty(phi.shape[1])
+    for g in _groups(phi.shape[1]):
+        d[g] = np.einsum("ij,ij->j", phi[:, g], M @ phi[:, g])
+    return 1.0 / np.sqrt(d)
 
 
 def _gram(A, B) -> np.ndarray:
@@ -170,6 +271,56 @@ def _gram(A, B) -> np.ndarray:
     return (G + G.T) / 2
 
 
+def _project_out(M, P, Y) -> None:
+    """Y -= P (P^T M Y) in place, a few columns at a time (P M-orthonormal)."""
+    for g in _groups(Y.shape[1]):
+        Y[:, g] -= P @ (P.T @ (M @ Y[:, g]))
+
+
+def _orthonormalize(M, Y, out, drop: float) -> int:
+    """Symmetric M-orthonormalization ``Y (Q w^-1/2)`` (``Y^T M Y = Q diag(w) Q^T``, exactly
+    dependent directions dropped) written to the first columns of ``out``; returns their
+    number."""
+    w, Q = np.linalg.eigh(_gram(M, Y))
+    use = w > drop * drop * max(w.max(initial=0.0), 1.0)
+    m = int(use.sum())
+    out[:, :m] = Y @ (Q[:, use] / np.sqrt(w[use]))
+    return m
+
+
+def _extend(M, phi, Y, scale=None, drop: float = 1e-13):
+    """[phi, Y'] with Y' an M-orthonormal basis of the part of ``Y`` M-orthogonal to the
+    M-orthonormal ``phi`` (``phi * scale`` when ``scale`` is given: the columns' normalization,
+    applied without a copy of ``phi``); ``Y`` is overwritten. Block classical Gram-Schmidt
+    against ``phi`` (twice), columns whose M-norm fell below ``drop`` of their original norm
+    dropped (they lie in the span to rounding), then symmetric orthonormalization of the rest
+    (:func:`_orthonormalize`); that step amplifies rounding where columns are nearly
+    dependent, so projection and orthonormalization are repeated twice more ("twice is
+    enough"): ``B^T M B = I`` to rounding, as the Rayleigh-Ritz step needs. Products take a
+    few columns at a time: besides ``B`` the only n x m temporaries are ``Y`` and one product."""
+    k = phi.shape[1]
+    B = np.empty((phi.shape[0], k + Y.shape[1]), order="F")
+    P = B[:, :k]
+    if scale is None:
+        P[...] = phi
+    else:
+        np.multiply(phi, scale[None, :], out=P)
+    y0 = np.sqrt(np.maximum(np.diag(_gram(M, Y)), 0.0))
+    _project_out(M, P, Y)
+    _project_out(M, P, Y)
+    ny = np.sqrt(np.maximum(np.diag(_gram(M, Y)), 0.0))
+    keep = ny > drop * y0
+    Y = Y[:, keep] if not keep.all() else Y
+    Y /= ny[keep][None, :]
+    m = _orthonormalize(M, Y, B[:, k:], drop)
+    del Y
+    for _ in range(2):
+        Yb = B[:, k:k + m]
+        _project_out(M, P, Yb)
+        m = _orthonormalize(M, np.array(Yb, order="F"), B[:, k:], drop)
+    return B[:, :k + m]
+
+
 def refine(K, M, solve, lam, phi, norm_K, norm_M, target: float = 1e-12, steps: int = 4,
            n_check: int | None = None):
     """Block inverse iteration with Rayleigh-Ritz on ``[Phi, (K - sigma M)^-1 M Phi_bad]``.
@@ -177,63 +328,65 @@ def refine(K, M, solve, lam, phi, norm_K, norm_M, target: float = 1e-12, steps: 
     With a shift far below the flexible modes (the default -(2 pi 1 Hz)^2 of a free body),
     ARPACK's Lanczos basis is dominated by the rigid modes' transformed eigenvalue
     1/(lambda - sigma), and flexible Ritz vectors come back with backward errors of roughly
-    eps (lambda - sigma) / |sigma| (1e-10 .. 1e-6). One inverse-iteration step
-    ``y = (K - sigma M)^-1 M phi`` for every mode above ``target``, M-orthonormalized against
-    the Ritz vectors (twice, classical Gram-Schmidt; directions already in the span are
-    dropped), and the dense Ritz problem of the pencil on that span (a block-Krylov step, much
-    faster than plain subspace iteration when the last wanted mode is close to the first
-    unwanted one) bring every mode to rounding level. Steps stop once the first ``n_check``
-    modes (default: all but the two guard vectors) are below ``target``. Sparse products and
-    solves take a few columns at a time, so the only n x 2k array is the basis itself.
-    """
-    import scipy.linalg as sla
-
+    eps (lambda - sigma) / |sigma| (1e-12 .. 1e-6): the solve's rounding error, of relative
+    size eps cond(K - sigma M), lies along the eigenvectors of the smallest eigenvalues of
+    ``K - sigma M`` - the rigid modes - and the Lanczos recurrence mixes it into the flexible
+    vectors. One inverse-iteration step ``Y = (K - sigma M)^-1 M Phi_bad`` for the modes above
+    ``target`` (one block solve), M-orthonormalized against the Ritz vectors (:func:`_extend`),
+    and the dense Ritz problem of the pencil on that span (explicit products with K and M: the
+    rigid-direction rounding of Y lies in the span of the rigid Ritz vectors and drops out; a
+    block-Krylov step, much faster than plain subspace iteration when the last wanted mode is
+    close to the first unwanted one) bring every mode to rounding level. Steps stop once the
+    first ``n_check`` modes (default: all but the two guard vectors) are below ``target``.
+    From the second step on the previous step's new directions stay in the basis (as in
+    LOBPCG): modes next to the first unwanted one then converge in 2-3 steps instead of
+    stalling near 1e-12. Sparse products take a few columns at a time; the largest arrays are
+    the input ``phi`` (normalized only inside the basis, never copied on its own), the basis
+    (n x (k + 2 bad)) and the block solve's right-hand sides and solutions (n x bad)."""
     k = phi.shape[1]
     n_check = max(1, k - 2) if n_check is None else min(n_check, k)
-    phi = _normalize(M, phi)
-    eta = backward_errors(K, M, lam, phi, norm_K, norm_M)
+    scale = _mass_scale(M, phi)            # mass normalization, applied when phi is copied
+    eta = backward_errors(K, M, lam, phi, norm_K, norm_M)     # scale-invariant
+    prev = np.zeros((phi.shape[0], 0))
     for _ in range(steps):
         if eta[:n_check].max() <= target:
             break
         bad = np.flatnonzero(eta > target)
-        B = np.empty((phi.shape[0], k + len(bad)), order="F")
-        B[:, :k] = phi
-        del phi
-        m = k
-        for g in _groups(len(bad)):
-            Y = np.asarray(solve(M @ B[:, bad[g]])).reshape(B.shape[0], -1)
-            for y in Y.T:
-                y0 = np.sqrt(y @ (M @ y))
-                for _ in range(2):
-                    y -= B[:, :m] @ (B[:, :m].T @ (M @ y))
-                ny = np.sqrt(y @ (M @ y))
-                if ny > 1e-13 * y0:          # a direction beyond rounding of the span
-                    B[:, m] = y / ny
-                    m += 1
-        B = B[:, :m]
+        rhs = _mprod(M, phi[:, bad] if scale is None else phi[:, bad] * scale[bad])
+        Y = np.asarray(solve(rhs)).reshape(phi.shape[0], -1)
+        del rhs
+        B = _extend(M, phi, np.hstack([Y, prev]) if prev.shape[1] else np.asfortranarray(Y),
+                    scale)
+        del Y, phi
         lam, z = sla.eigh(_gram(K, B), _gram(M, B), subset_by_index=(0, k - 1))
-        phi = B @ z
+        phi = B @ z                            # M-orthonormal: Ritz vectors of an M-orthonormal B
+        scale = None
+        prev = np.asfortranarray(B[:, k:])      # the last step's new directions
         del B
         eta = backward_errors(K, M, lam, phi, norm_K, norm_M)
-    return lam, phi, eta
+    return lam, (phi if scale is None else phi * scale[None, :]), eta
 
 
 def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: float = 1.0,
                 band_hz: tuple[float, float] | None = None, backend: str = "auto",
                 rigid_rtol: float = 1e-12, seed: int = 0, guard: int | None = None,
-                ncv: int | None = None) -> EigenSolution:
+                ncv: int | None = None, tol: float = 1e-10) -> EigenSolution:
     """Lowest ``n_modes`` modes (or all modes with frequency in ``band_hz``).
 
     ``guard`` extra Ritz pairs (default 2 with PARDISO; ``max(4, n_modes // 2)`` with SuperLU,
     whose slightly nonsymmetric LU solves leave ARPACK's flexible Ritz vectors less accurate,
-    so :func:`refine` needs a larger gap to the first unwanted mode) and ARPACK's ``ncv``
-    (default ``2 (n_modes + guard) + 1``) are tuning knobs; the results do not depend on them
-    beyond rounding."""
+    so :func:`refine` needs a larger gap to the first unwanted mode), ARPACK's ``ncv``
+    (default ``2 (n_modes + guard) + 1``) and relative tolerance ``tol`` are tuning knobs; the
+    results do not depend on them beyond rounding. ``factor_info`` records the factorization
+    (:func:`factorize`), ``ritz_pairs``, ``ncv``, ``arpack_solves`` (operator applications)
+    and ``refine_solves`` (right-hand sides solved by :func:`refine`)."""
     n = K.shape[0]
     if int(n_modes) < 1:
         raise InputError("modes", f"must be >= 1, got {n_modes}")
     if guard is not None and int(guard) < 0:
         raise InputError("guard", f"must be >= 0, got {guard}")
+    if not tol >= 0:
+        raise InputError("tol", f"must be >= 0, got {tol}")
     t0 = time.perf_counter()
     K = sp.csr_matrix(K)
     M = sp.csr_matrix(M)
@@ -243,16 +396,31 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
     sigma = (2 * np.pi * lo_hz) ** 2 * 0.5 if lo_hz > 0 else -(2 * np.pi * shift_hz) ** 2
     if backend == "auto":
         backend = available_backends()[0]
-    nk, nm = norm2_estimate(K), norm2_estimate(M)
-    if backend == "pardiso":      # upper triangle only, never the full K - sigma M
-        A = upper_shifted(K, M, sigma)
-    else:
-        A = (K - sigma * M).tocsr()
-    heap.release()                # before the factorization sets the peak
-    solve, used = factorize(A, backend, indefinite=sigma > 0)
-    del A
+    # the norm estimates (single-threaded sparse products, GIL released) run on the second
+    # core while this thread builds the shifted matrix and PARDISO orders it (single-threaded)
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        norms = pool.submit(_norms, K, M)
+        if backend == "pardiso":      # upper (block) triangle only, never the full K - sigma M
+            A = upper_shifted(K, M, sigma)
+        else:
+            A = (K - sigma * M).tocsr()
+        t_shift = time.perf_counter()
+        heap.release()                # before the factorization sets the peak
+        solve, used = factorize(A, backend, indefinite=sigma > 0)
+        del A
+        nk, nm = norms.result()
     t1 = time.perf_counter()
-    op = spla.LinearOperator((n, n), matvec=solve, dtype=float)
+    calls = {"arpack": 0, "refine": 0}
+
+    def op_solve(b):
+        calls["arpack"] += 1
+        return solve(b)
+
+    def block_solve(b):
+        calls["refine"] += b.shape[1]
+        return solve(b)
+
+    op = spla.LinearOperator((n, n), matvec=op_solve, dtype=float)
     v0 = np.random.default_rng(seed).standard_normal(n)
     want = min(int(n_modes), n - 2)
     if guard is None:
@@ -262,10 +430,14 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         nv = min(n - 1, int(ncv) if ncv else 2 * k + 1)
         if nv <= k:
             raise InputError("ncv", f"must exceed the number of Ritz pairs {k}, got {ncv}")
-        lam, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=op, v0=v0, ncv=nv,
-                              tol=0.0)
+        with blas_threads(1):     # ARPACK's BLAS-2 calls between the (multi-threaded) solves
+            lam, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", OPinv=op, v0=v0,
+                                  ncv=nv, tol=tol)
         order = np.argsort(lam)
-        lam, phi = lam[order], phi[:, order]
+        lam = lam[order]
+        if np.any(order != np.arange(len(order))):      # sort columns in place, row blocks
+            for r0 in range(0, n, 65536):
+                phi[r0:r0 + 65536] = phi[r0:r0 + 65536][:, order]
         if band_hz is None or lam[-1] >= (2 * np.pi * band_hz[1]) ** 2 or k >= n - 2:
             break
         k = min(2 * k, n - 2)
@@ -278,9 +450,8 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         lam, phi = lam[keep], phi[:, keep]
         n_check = phi.shape[1]
     if phi.shape[1]:
-        solve_cols = solve if used != "pardiso" else (
-            lambda b: np.column_stack([solve(c) for c in np.asarray(b).T]))  # no k-RHS buffers
-        lam, phi, eta = refine(K, M, solve_cols, lam, phi, nk, nm, n_check=n_check)
+        with blas_threads(1):
+            lam, phi, eta = refine(K, M, block_solve, lam, phi, nk, nm, n_check=n_check)
     else:
         eta = np.zeros(0)
     solve.free()
@@ -288,6 +459,8 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         lam, phi, eta = lam[:want], phi[:, :want], eta[:want]
     rigid = np.abs(lam) <= rigid_rtol * nk / nm
     t3 = time.perf_counter()
-    return EigenSolution(lam, phi, eta, rigid, nk, nm, used,
-                         {"factorization_s": t1 - t0, "eigen_s": t2 - t1, "post_s": t3 - t2},
-                         {**solve.info, "ritz_pairs": k, "ncv": nv})
+    timings = {"shift_s": t_shift - t0, "factorization_s": t1 - t0, "eigen_s": t2 - t1,
+               "post_s": t3 - t2}
+    return EigenSolution(lam, phi, eta, rigid, nk, nm, used, timings,
+                         {**solve.info, "ritz_pairs": k, "ncv": nv,
+                          "arpack_solves": calls["arpack"], "refine_solves": calls["refine"]})

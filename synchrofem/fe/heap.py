@@ -10,16 +10,19 @@ peak resident set close to the memory that is actually in use. A no-op where gli
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import gc
 
 
 def release() -> bool:
-    """Collect garbage and trim the heap; True if ``malloc_trim`` was available."""
+    """Collect garbage and trim the heap; True if ``malloc_trim`` was available.
+
+    ``malloc_trim`` is looked up among the symbols already loaded into the process
+    (``CDLL(None)``: glibc is always there on Linux), not by ``ctypes.util.find_library``,
+    which runs ``ldconfig``/``gcc`` subprocesses on every call (a fork of the whole process,
+    tens of ms at a few hundred MB of RSS)."""
     gc.collect()
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        libc.malloc_trim(ctypes.c_size_t(0))
+        ctypes.CDLL(None).malloc_trim(ctypes.c_size_t(0))
     except (OSError, AttributeError):  # pragma: no cover - non-glibc platforms
         return False
     return True

@@ -26,6 +26,9 @@ indices per element for all elements at once) are ever built; the indices are in
 
 from __future__ import annotations
 
+import os
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,18 +104,24 @@ def _mapping(Xe: np.ndarray, W: np.ndarray, dphi: np.ndarray):
 
 
 def stiffness_blocks(Xe, lam, mu, rule) -> np.ndarray:
-    """Element stiffness (E, nb, 3, nb, 3) for Lame parameters ``lam``, ``mu`` (E,)."""
+    """Element stiffness by component pair: (3, 3, E, nb, nb) with ``[a, b, e, i, j]`` the
+    entry ``K_e[i a, j b]``, for Lame parameters ``lam``, ``mu`` (E,). Component-major, so
+    that each of the nine (a, b) arrays is contiguous for the scatter in :func:`assemble`."""
     W, _, dphi = rule
     wdet, G = _mapping(Xe, W, dphi)
     E, Q, nb, _ = G.shape
     g = G.reshape(E, Q, nb * 3)
     S = np.matmul((g * wdet[:, :, None]).transpose(0, 2, 1), g).reshape(E, nb, 3, nb, 3)
-    K = S.transpose(0, 1, 4, 3, 2) * mu[:, None, None, None, None]     # mu S[i b, j a]
-    K += S * lam[:, None, None, None, None]
-    lap = np.einsum("eicjc->eij", S) * mu[:, None, None]
-    for c in range(3):
-        K[:, :, c, :, c] += lap
-    return K
+    lap = np.einsum("eicjc->eij", S) * mu[:, None, None]        # mu sum_c S[i c, j c]
+    out = np.empty((3, 3, E, nb, nb))
+    for a in range(3):
+        for b in range(3):
+            o = out[a, b]
+            np.multiply(S[:, :, a, :, b], lam[:, None, None], out=o)     # lam S[i a, j b]
+            o += S[:, :, b, :, a] * mu[:, None, None]                    # mu S[i b, j a]
+            if a == b:
+                o += lap
+    return out
 
 
 def mass_scalar(Xe, rho, rule) -> np.ndarray:
@@ -124,63 +133,116 @@ def mass_scalar(Xe, rho, rule) -> np.ndarray:
     return ((wdet * rho[:, None]) @ pp).reshape(-1, nb, nb)
 
 
-def _block_csr(pattern: NodePattern, blocks: np.ndarray) -> sp.csr_matrix:
-    """CSR (3n x 3n) from 3x3 blocks (nnz_nodes, 3, 3) on the node pattern."""
-    n3 = 3 * pattern.n
-    A = sp.bsr_matrix((blocks, pattern.indices, pattern.indptr), shape=(n3, n3)).tocsr()
-    A.indices = A.indices.astype(pattern.indices.dtype, copy=False)
-    A.indptr = A.indptr.astype(pattern.indices.dtype, copy=False)
+def _vector_csr(pattern: NodePattern, full: bool) -> sp.csr_matrix:
+    """Zero 3n x 3n CSR matrix with, for every node pair (i, j) of the pattern, the 3 x 3 block
+    (``full``) or its diagonal (a, a) only. Row ``3 i + a`` lists the pairs of node row ``i`` in
+    pattern order, each with its components ``b`` ascending, so its columns ``3 j + b`` are
+    sorted. Row ``3 i + a`` starts at ``w (3 p_i + a d_i)`` (``w = 3`` entries per pair for
+    ``full``, 1 for the diagonal; ``p_i`` the row's first pair, ``d_i`` its pair count), so
+    component ``(a, b)`` of pair ``q`` sits at ``w (2 p_i + q + a d_i) + b`` (``b = 0`` for the
+    diagonal) - see :func:`_slot_bases`."""
+    p = pattern.indptr.astype(np.int64)
+    deg = np.diff(p)
+    w = 3 if full else 1
+    indptr = np.zeros(3 * pattern.n + 1, dtype=np.int64)
+    np.cumsum(np.repeat(w * deg, 3), out=indptr[1:])
+    itype = np.int32 if indptr[-1] < np.iinfo(np.int32).max else np.int64
+    indices = np.empty(int(indptr[-1]), dtype=itype)
+    q = np.arange(pattern.nnz, dtype=np.int64)
+    row = np.repeat(np.arange(pattern.n), deg)
+    cols = pattern.indices.astype(itype)
+    for a in range(3):
+        start = w * (2 * p[row] + q) + a * w * deg[row]
+        for b in (range(3) if full else (a,)):
+            indices[start + (b if full else 0)] = 3 * cols + b
+    A = sp.csr_matrix((np.zeros(len(indices)), indices, indptr.astype(itype)),
+                      shape=(3 * pattern.n, 3 * pattern.n))
     A.has_sorted_indices = True
     return A
 
 
-def _diag_csr(pattern: NodePattern, values: np.ndarray) -> sp.csr_matrix:
-    """CSR of ``values (x) I_3`` (scalar node matrix times the 3x3 identity), only nonzeros."""
-    p, nnzr = pattern.indptr.astype(np.int64), np.diff(pattern.indptr).astype(np.int64)
-    n, itype = pattern.n, pattern.indices.dtype
-    indptr = np.empty(3 * n + 1, dtype=np.int64)
-    indptr[0] = 0
-    np.cumsum(np.repeat(nnzr, 3), out=indptr[1:])
-    row_of = np.repeat(np.arange(n), nnzr)           # node row of every scalar entry
-    data = np.empty(3 * pattern.nnz)
-    indices = np.empty(3 * pattern.nnz, dtype=itype)
-    local = np.arange(pattern.nnz) - p[row_of]
-    for c in range(3):
-        dst = indptr[3 * row_of + c] + local
-        data[dst] = values
-        indices[dst] = 3 * pattern.indices + c
-    A = sp.csr_matrix((data, indices, indptr.astype(itype)), shape=(3 * n, 3 * n))
-    A.has_sorted_indices = True
-    return A
+def _slot_bases(p_row, deg_row, q, full: bool):
+    """CSR position of component (0, 0) of node pairs ``q`` (row start ``p_row``, row length
+    ``deg_row``) in :func:`_vector_csr`'s layout, and the step from component row a to a + 1;
+    component (a, b) sits at ``base + a step + b`` (diagonal layout: ``b = 0``)."""
+    w = 3 if full else 1
+    return w * (2 * p_row + q), w * deg_row
+
+
+def threads() -> int:
+    """Worker threads for the assembly: the cores this process may use, at most
+    ``OMP_NUM_THREADS`` when set (the thread count the numerical libraries get), at most 4."""
+    n = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    omp = os.environ.get("OMP_NUM_THREADS", "")
+    return max(1, min(n or 1, int(omp) if omp.isdigit() and int(omp) > 0 else 4, 4))
+
+
+def _chunk_entries(sl, conn, nodes_xyz, pattern, p, row_of, lam, mu, rho, krule, mrule):
+    """Positions in K.data / M.data and summed values of one element chunk: ((9 t,), (9 t,),
+    (3 t,), (t,)) for the t node pairs it touches, in ascending pair order."""
+    # the node pairs this chunk touches (sorted: the CSR updates run forward) and the local
+    # index of every element entry among them
+    touched, local = np.unique(pattern.pos[sl], return_inverse=True)
+    local = local.ravel()
+    t = len(touched)
+    touched = touched.astype(np.int64)
+    r = row_of[touched]
+    p_row, deg_row = p[r], p[r + 1] - p[r]
+    Xe = nodes_xyz[conn[sl]]                        # element nodes, shared by both forms
+    Ke = stiffness_blocks(Xe, lam[sl], mu[sl], krule).reshape(9, -1)        # (a b, e i j)
+    kval = np.empty((9, t))
+    for ab in range(9):
+        kval[ab] = np.bincount(local, weights=Ke[ab], minlength=t)
+    del Ke
+    base, step = _slot_bases(p_row, deg_row, touched, True)
+    ab = np.arange(9)[:, None]
+    kpos = (base[None, :] + (ab // 3) * step[None, :] + ab % 3).ravel()
+    mval = np.bincount(local, weights=mass_scalar(Xe, rho[sl], mrule).ravel(), minlength=t)
+    base, step = _slot_bases(p_row, deg_row, touched, False)
+    mpos = (base[None, :] + np.arange(3)[:, None] * step[None, :]).ravel()
+    return kpos, kval.ravel(), mpos, mval
 
 
 def assemble(nodes_xyz: np.ndarray, conn: np.ndarray, element, lam, mu, rho, *,
-             stiffness_order: int, mass_order: int, chunk: int = CHUNK):
+             stiffness_order: int, mass_order: int, chunk: int = CHUNK, workers: int | None = None):
     """(K, M) CSR of isoparametric elements ``conn`` (E, nb) over node coordinates
     ``nodes_xyz`` (n, 3) (geometry nodes = basis nodes), per-element ``lam``, ``mu``, ``rho``;
-    global DOF ``3 node + component``."""
+    global DOF ``3 node + component``.
+
+    Each chunk's element entries are first summed over the node pairs the chunk touches (a
+    chunk-local ``np.unique``: work and memory proportional to the chunk, cache-resident),
+    then added once into the CSR value arrays at positions known from the pattern, in
+    ascending order; the cost is linear in the number of elements (a dense per-chunk
+    accumulator of the global size, or a scratch array indexed by global pair, made the
+    assembly grow faster than linearly: 22 s against 12 s at 647k DOF). The chunks are
+    computed by ``workers`` threads (default :func:`threads`; numpy releases the GIL in the
+    array work) and added in chunk order by this thread, so the sums, and the matrices, are
+    the same bit for bit for any number of workers."""
     conn = np.asarray(conn)
     n = len(nodes_xyz)
     pattern = node_pattern(conn, n)
     krule = reference_basis(element, stiffness_order)
     mrule = reference_basis(element, mass_order)
-    nb = conn.shape[1]
-    kb = np.zeros(9 * pattern.nnz)                  # 3x3 node-pair blocks, C order
-    ms = np.zeros(pattern.nnz)
+    K = _vector_csr(pattern, full=True)
+    M = _vector_csr(pattern, full=False)
+    p = pattern.indptr.astype(np.int64)
+    row_of = np.repeat(np.arange(n, dtype=pattern.indices.dtype), np.diff(pattern.indptr))
     lam, mu, rho = (np.broadcast_to(np.asarray(a, float), (len(conn),)) for a in (lam, mu, rho))
-    ab = np.arange(9)
-    for s in range(0, len(conn), chunk):
-        sl = slice(s, s + chunk)
-        Xe = nodes_xyz[conn[sl]]                       # element nodes, shared by both forms
-        pos = pattern.pos[sl].ravel()
-        Ke = stiffness_blocks(Xe, lam[sl], mu[sl], krule).transpose(0, 1, 3, 2, 4)  # (E,i,j,a,b)
-        kb += np.bincount((9 * pos[:, None] + ab).ravel(), weights=Ke.ravel(),
-                          minlength=9 * pattern.nnz)
-        del Ke
-        ms += np.bincount(pos, weights=mass_scalar(Xe, rho[sl], mrule).ravel(),
-                          minlength=pattern.nnz)
-    assert nb * nb == pattern.pos.shape[1]
-    K = _block_csr(pattern, kb.reshape(-1, 3, 3))
-    del kb
-    M = _diag_csr(pattern, ms)
+    args = (conn, nodes_xyz, pattern, p, row_of, lam, mu, rho, krule, mrule)
+    slices = [slice(s, s + chunk) for s in range(0, len(conn), chunk)]
+    workers = threads() if workers is None else max(1, int(workers))
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        pending = deque()
+
+        def add(result):
+            kpos, kval, mpos, mval = result
+            K.data[kpos] += kval
+            M.data[mpos] += np.tile(mval, 3)
+
+        for sl in slices:
+            pending.append(pool.submit(_chunk_entries, sl, *args))
+            if len(pending) > 2 * workers:       # at most 2 chunks per worker in flight
+                add(pending.popleft().result())
+        while pending:
+            add(pending.popleft().result())
     return K, M
