@@ -6,7 +6,7 @@ SF     := $(VENV)/bin/synchrofem
 STAMP  := $(VENV)/.installed-stamp
 
 # Studies that `make study` runs (each is studies/<name>.toml; results in results/<its name>/).
-STUDIES := analytic shift doe_analytic modal transient submodel beyond
+STUDIES := analytic shift doe_analytic modal transient submodel mbd beyond
 
 .PHONY: setup test study study-analytic study-shift study-modal study-doe-analytic \
         study-beyond study-mbd study-timed bench figures report meshes assumptions clean
@@ -61,6 +61,7 @@ study-beyond: setup
 
 study-mbd: setup
 	$(SF) study studies/submodel.toml
+	$(SF) study studies/mbd.toml
 
 meshes: setup
 	$(SF) mesh-defaults

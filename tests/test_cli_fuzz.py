@@ -46,10 +46,7 @@ EXPENSIVE = [
     ("synchrofem.cli.mbd", "run"), ("synchrofem.cli.submodel", "run"),
 ]
 # validation gaps in subcommands of other owners (xfail until they fix them)
-KNOWN_GAPS = {
-    "mbd": "synchrofem/cli/mbd.py: --frames and --dog-angle-seed are bare type=int "
-           "(use synchrofem.cli.integer with a plausible range)",
-}
+KNOWN_GAPS: dict[str, str] = {}
 BUDGET_S = 20       # no single example may take longer (an expensive path not stubbed)
 
 

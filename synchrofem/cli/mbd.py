@@ -6,13 +6,13 @@ import math
 import random
 from pathlib import Path
 
-from synchrofem.cli import number
+from synchrofem.cli import integer, number
 from synchrofem.cli.sync_time import add_condition_options, condition_kwargs
 from synchrofem.mechanism import BODIES, TOLERANCES, from_catalog, run
 from synchrofem.mechanism import plot as mplot
 from synchrofem.mechanism.dof import report as dof_report
 from synchrofem.mechanism.flexible import cone_laws
-from synchrofem.mechanism.vtk import write_series
+from synchrofem.mechanism.vtk import MAX_FRAMES, write_series
 from synchrofem.store import atomic_write_json, to_json
 from synchrofem.table import write_columns
 
@@ -89,7 +89,7 @@ def register(sub) -> None:
     p.add_argument("--tolerance", choices=TOLERANCES, default="nominal",
                    help="cone-angle tolerance case (thesis 4.2.4)")
     p.add_argument("--out", help="output folder: histories CSV, figures, ParaView series")
-    p.add_argument("--frames", type=int, default=40,
+    p.add_argument("--frames", type=integer(0, MAX_FRAMES), default=40,
                    help="ParaView frames written with --out (0: none)")
     p.add_argument("--chamfer-angle-deg", dest="chamfer_angle_deg", type=CHAMFER_DEG,
                    help="blocker / dog chamfer angle from the axis, deg, in (0, 90)")
@@ -100,6 +100,6 @@ def register(sub) -> None:
     g = p.add_mutually_exclusive_group()
     g.add_argument("--dog-angle-deg", dest="dog_angle_deg", type=float,
                    help="start angle of the dog teeth relative to the sleeve teeth, deg")
-    g.add_argument("--dog-angle-seed", dest="dog_angle_seed", type=int,
+    g.add_argument("--dog-angle-seed", dest="dog_angle_seed", type=integer(0, 2**32 - 1),
                    help="draw the dog start angle at random with this seed")
     p.set_defaults(func=_run)

@@ -72,6 +72,9 @@ def parts(p) -> list[dict]:
     return out
 
 
+MAX_FRAMES = 2000        # ParaView frames of one series (a bound for the CLI and the studies)
+
+
 def write_series(result, folder: Path, frames: int = 40) -> Path:
     """``folder/mechanism.pvd`` and ``folder/frame_NNNN.vtu`` (``frames`` instants)."""
     folder = Path(folder)

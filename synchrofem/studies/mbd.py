@@ -21,15 +21,16 @@ from pathlib import Path
 
 import synchrofem.mechanism
 import synchrofem.multibody
-from synchrofem import reference
+from synchrofem import catalog, reference
 from synchrofem.errors import InputError
 from synchrofem.mechanism import plot as mplot
 from synchrofem.mechanism.dof import report as dof_report
 from synchrofem.mechanism.flexible import cone_laws, pressure_profile
 from synchrofem.mechanism.params import BODIES, TOLERANCES, from_catalog, shift_gaps
 from synchrofem.mechanism.solve import run as run_mechanism
-from synchrofem.mechanism.vtk import write_series
+from synchrofem.mechanism.vtk import MAX_FRAMES, write_series
 from synchrofem.progress import Progress
+from synchrofem.schema import Field, Schema
 from synchrofem.shift import from_catalog as shift_params
 from synchrofem.shift import simulate as shift_simulate
 from synchrofem.store import atomic_write_json, params_hash
@@ -51,6 +52,29 @@ def source_version() -> str:
 
 
 GAPS = ("mesh", "shift")
+FRICTION_EPS_M_S = (1e-8, 1e-1)     # velocity scale of the regularized Coulomb law, m/s
+
+
+def _list(choices) -> Field:
+    return Field(list, min_items=1, unique=True, items=Field(str, choices=choices))
+
+
+SCHEMA = Schema({
+    "kind": Field(str, required=True, help="mbd"),
+    "name": Field(str, help="results folder under the results root"),
+    "synchronizers": _list(catalog.names),
+    "gaps": _list(GAPS),
+    "bodies": Field(dict, keys=Field(str, choices=catalog.names), values=_list(BODIES),
+                    help="synchronizer -> [rigid, flexible]"),
+    "tolerance_synchronizer": Field(str, choices=catalog.names),
+    "tolerances": _list(TOLERANCES),
+    "tolerance_bodies": _list(BODIES),
+    "friction_eps_m_s": Field(list, unique=True,
+                              items=Field(float, low=FRICTION_EPS_M_S[0],
+                                          high=FRICTION_EPS_M_S[1], help="m/s")),
+    "submodel_reference": Field(list, unique=True, items=Field(str, choices=catalog.names)),
+    "frames": Field(int, low=0, high=MAX_FRAMES, help="ParaView frames of the SC-74 rigid run"),
+})
 
 
 def _label(syn, bodies, tol, eps=None, gaps="mesh") -> str:
