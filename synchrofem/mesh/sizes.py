@@ -35,13 +35,14 @@ def describe(kind: str) -> str:
     return ", ".join(f"{v[kind] * 1e3:g} mm for {k}" for k, v in DEFAULT_SIZE_M.items())
 
 
-# Geometric detail of the assembly models whose frequencies are reported (modal shafts cases,
-# `synchrofem modal --assembly`, the default of case_model): "full" (teeth modelled) wherever
-# it changes a free-free first flexible frequency of the neutral or engaged assembly by more
-# than 5 % against "axisym" (tooth rows as bands of equal section), measured by the modal study
-# (results/modal/summary.md, "axisym vs full"); the study flags any entry that disagrees with
-# its own measurement.
-DEFAULT_DETAIL = {"SC-74": "axisym", "DC-170": "axisym", "TC-100": "axisym"}
+# Geometric detail of the assembly models on shafts (the modal study's shaft cases, detail
+# "default"): "full" (teeth modelled) wherever it changes a free-free first flexible frequency
+# of the neutral or engaged assembly by more than 5 % against "axisym" (tooth rows as bands of
+# equal section), as measured by the modal study (results/modal/summary.md, "axisym vs full";
+# SC-74 -8.6 % / -14 %, TC-100 -15 % / -18 %); the study flags any entry that disagrees with
+# its own measurement. Everywhere else (`case_model`, the CLI) "axisym" is the default: tests
+# and quick runs; pass detail="full" for the teeth.
+DEFAULT_DETAIL = {"SC-74": "full", "DC-170": "axisym", "TC-100": "full"}
 DETAIL_RULE = 0.05
 
 
