@@ -3,6 +3,8 @@ the axisym-vs-full detail comparison and its 5 % rule, the case list."""
 
 from __future__ import annotations
 
+import os
+
 import meshio
 import numpy as np
 
@@ -70,3 +72,17 @@ def test_cases_cover_both_details_and_the_default_detail_on_shafts():
     assert modal.mode_stem(sh) == f"SC-74_neutral_{sh['detail']}_Lmax-Dmin"
     keys = {modal.case_key(k, p, 10) for k, p in cs}
     assert len(keys) == len(cs)
+
+
+def test_premesh_reports_a_failed_mesh_in_one_line_without_a_traceback(monkeypatch, capfd):
+    """The forked mesher's failure comes back as the study's skip reason; a child that dies
+    (gmsh's C++ abort) is reported by its exit code; neither prints a traceback."""
+    def bad_quality(name, part, **kw):
+        raise modal.MeshError(f"{name}-{part}", "mesh quality below threshold: min SICN 0.01")
+
+    monkeypatch.setattr(modal.meshes, "part_mesh", bad_quality)
+    why = modal.premesh("DC-170", "sleeve", None, 0.008)
+    assert why.startswith("meshing DC-170 sleeve (axisym) at 8 mm: ") and "SICN 0.01" in why
+    monkeypatch.setattr(modal.meshes, "part_mesh", lambda *a, **k: os.abort())
+    assert modal.premesh("DC-170", "sleeve", None, 0.008).endswith("failed (exit code -6)")
+    assert "Traceback" not in capfd.readouterr().err

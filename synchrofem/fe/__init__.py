@@ -25,5 +25,14 @@ One concept per module:
 * :mod:`~synchrofem.fe.modal` — the :class:`ModalResult` object;
 * :mod:`~synchrofem.fe.damping`, :mod:`~synchrofem.fe.loads`, :mod:`~synchrofem.fe.transient`,
   :mod:`~synchrofem.fe.newmark`, :mod:`~synchrofem.fe.spectrum` — transient dynamics: damping
-  models, amplitudes and loads, exact modal superposition, the direct implicit check, FFT.
+  models, amplitudes and loads, exact modal superposition, the direct implicit check, FFT;
+  :mod:`~synchrofem.fe.deck_system` — a system (solids, point masses, joints, springs) written
+  as a CalculiX deck;
+* :mod:`~synchrofem.fe.gyroscopic` — rotating solids and shafts in the rotating frame (Coriolis,
+  spin softening, stress stiffening); :mod:`~synchrofem.fe.complex_eigen` — the quadratic
+  eigenproblem of a damped or gyroscopic system (whirl frequencies);
+* :mod:`~synchrofem.fe.reduction` — static condensation onto boundary rows (flexibility of a
+  body seen from its contact nodes), used by the contact sub-model;
+* :mod:`~synchrofem.fe.tetasm`, :mod:`~synchrofem.fe.pardiso`, :mod:`~synchrofem.fe.heap` —
+  fast kernels: vectorized tetra10 assembly, the direct PARDISO interface, giving freed heap memory back to the system.
 """

@@ -48,7 +48,7 @@ STUDIES = {
     "modal": Study("modal", "make study-modal", "FE modal study"),
     "transient": Study("modal/transient", "make study-modal", "transient modal study "
                        "(studies/transient.toml, run by make study-modal)"),
-    "submodel": Study("mbd/submodel", "make study-submodel", "reduced flexible sub-model"),
+    "submodel": Study("mbd/submodel", "make study-mbd", "reduced flexible sub-model"),
     "mechanism": Study("mbd/mechanism", "make study-mbd", "whole-mechanism multibody model"),
     "beyond": Study("beyond", "make study-beyond",
                     "golden ANOVA, Monte Carlo, blocking charts, GA (beyond the thesis)"),

@@ -108,25 +108,39 @@ class _Models:
         return self.model
 
 
-def _mesh_job(name, part, state, size, detail):
-    if part is not None:
-        meshes.part_mesh(name, part, detail=detail, size_m=size)
-    else:
-        meshes.assembly_mesh(name, state, detail=detail, size_m=size)
+def _mesh_job(name, part, state, size, detail, conn):
+    """In the forked child: mesh, and send back None or why not (one line, no traceback)."""
+    try:
+        if part is not None:
+            meshes.part_mesh(name, part, detail=detail, size_m=size)
+        else:
+            meshes.assembly_mesh(name, state, detail=detail, size_m=size)
+        conn.send(None)
+    except (InputError, MeshError) as exc:
+        conn.send(str(exc))
 
 
 def premesh(name, part, state, size, detail="axisym") -> str | None:
     """Make (or find) the cached mesh in a forked child: gmsh aborts the whole process on
     some high-order optimisation failures (C++ ``std::runtime_error``), which must not kill
-    the study. Returns None when the mesh exists, else why not."""
+    the study. Returns None when the mesh exists, else why not (a mesh below the quality
+    threshold, or the child's exit code when gmsh aborted it)."""
     ctx = multiprocessing.get_context("fork")
-    p = ctx.Process(target=_mesh_job, args=(name, part, state, size, detail))
+    recv, send = ctx.Pipe(duplex=False)
+    p = ctx.Process(target=_mesh_job, args=(name, part, state, size, detail, send))
     p.start()
+    send.close()
+    try:
+        why = recv.recv()
+    except EOFError:             # the child died before it could answer (a gmsh abort)
+        why = None
     p.join()
-    if p.exitcode == 0:
-        return None
-    return (f"meshing {name} {part or state} ({detail}) at {size * 1e3:g} mm failed "
-            f"(exit code {p.exitcode})")
+    where = f"meshing {name} {part or state} ({detail}) at {size * 1e3:g} mm"
+    if why is not None:
+        return f"{where}: {why}"
+    if p.exitcode != 0:
+        return f"{where} failed (exit code {p.exitcode})"
+    return None
 
 
 def mode_stem(params) -> str:
