@@ -32,7 +32,7 @@ STUDIES = {
     "beyond": 'kind = "report"\nname = "beyond"\n[golden]\ncenter_replicates = 8\n'
               '[monte_carlo]\nsynchronizers = ["SC-74"]\nsamples = 20000\nseed = 1\n'
               '[blocking]\nsynchronizers = ["SC-74"]\ngrid = 21\n'
-              '[optimize]\nfolders = ["sc74"]\n',
+              '[[optimize]]\nfolders = ["sc74"]\n',
 }
 
 
@@ -125,7 +125,8 @@ def test_collected_items_come_from_the_saved_results(root):
     assert done["beyond_monte_carlo_sc74"].status == "analogue"
     assert done["beyond_monte_carlo_dc170"].status == collect.NOT_YET     # not run here
     assert (out / "beyond_blocking_sc74.png").exists()
-    assert done["beyond_ga"].status == collect.NOT_YET
+    assert done["beyond_ga_doe"].status == collect.NOT_YET
+    assert done["beyond_ga_mbd_submodel"].status == collect.NOT_YET
     assert done["fig_4_1"].status_text == "not yet computed (run make study-modal)"
     assert done["fig_4_15"].primary.source.study == "shift"       # stand-in until MBD lands
     index = json.loads((out / "index.json").read_text())
@@ -135,7 +136,7 @@ def test_collected_items_come_from_the_saved_results(root):
 @pytest.mark.slow          # the results fixture runs three studies (about 10 s)
 def test_beyond_study_waits_for_the_doe_results(root):
     summary = json.loads((root / "summaries.json").read_text())["beyond"]
-    assert "make study-doe-analytic" in summary["optimize"]["sc74"]["skipped"]
+    assert "run the doe study first" in summary["optimize"]["ga_doe_sc74"]["skipped"]
     assert summary["golden"]["Ts_s"]["R2"] == pytest.approx(0.9826, abs=5e-5)
 
 

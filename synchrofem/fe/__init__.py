@@ -34,5 +34,6 @@ One concept per module:
 * :mod:`~synchrofem.fe.reduction` — static condensation onto boundary rows (flexibility of a
   body seen from its contact nodes), used by the contact sub-model;
 * :mod:`~synchrofem.fe.tetasm`, :mod:`~synchrofem.fe.pardiso`, :mod:`~synchrofem.fe.heap` —
-  fast kernels: vectorized tetra10 assembly, the direct PARDISO interface, giving freed heap memory back to the system.
+  fast kernels: vectorized tetra10 assembly, the direct PARDISO interface, giving freed heap
+  memory back to the system.
 """

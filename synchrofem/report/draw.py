@@ -105,8 +105,8 @@ def shift_energy(root: Path, out: Path) -> list[Path]:
 
 def ga_optima(root: Path, out: Path, folder: str = "beyond/optimize",
               name: str = "ga_*.json") -> list[Path]:
-    """Predicted vs recomputed responses of the desirability and GA optima (the first saved
-    ``<folder>/<name>``)."""
+    """Predicted vs recomputed responses of the desirability and GA optima of one saved
+    comparison ``<folder>/<name>`` (the first match of a pattern)."""
     files = sorted((Path(root) / folder).glob(name))
     if not files:
         return []
@@ -129,5 +129,6 @@ def ga_optima(root: Path, out: Path, folder: str = "beyond/optimize",
         ax.set_xlim(lo - 0.1 * (hi - lo + 0.01 * hi), hi + 0.35 * (hi - lo + 0.01 * hi))
         ax.set_xlabel(r)
         ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2)
-    fig.suptitle(f"{d['synchronizer']}: optima of the desirability objective", fontsize=10)
+    fig.suptitle(f"{d['synchronizer']}: optima of the desirability objective (simulator: "
+                 f"{d.get('simulator', 'analytic')})", fontsize=10)
     return _save(fig, out)

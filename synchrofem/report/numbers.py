@@ -445,8 +445,9 @@ def blocking(root: Path, folder: str = "beyond/blocking", synchronizers=None) ->
                              "region" for r in rows))
 
 
-def ga(root: Path, folder: str = "beyond/optimize") -> Numbers | None:
-    files = sorted((Path(root) / folder).glob("ga_*.json"))
+def ga(root: Path, folder: str = "beyond/optimize", pattern: str = "ga_*.json"
+       ) -> Numbers | None:
+    files = sorted((Path(root) / folder).glob(pattern))
     if not files:
         return None
     rows = []
@@ -457,15 +458,15 @@ def ga(root: Path, folder: str = "beyond/optimize") -> Numbers | None:
                            for k, v in o["point"].items())
             pred = o.get("surface_predicted") or o["optimized_responses"]
             rec = o.get("recomputed_responses") or {}
-            rows.append((d["synchronizer"], o["method"], pt,
+            rows.append((d["synchronizer"], d.get("simulator", ""), o["method"], pt,
                          ", ".join(f"{k} {v:.5g}" for k, v in pred.items()),
                          ", ".join(f"{k} {v:.5g}" for k, v in rec.items()),
                          f"{o['D']:.5f}", g(o.get("D_recomputed"), 5),
                          str(o.get("nfev") or "")))
-    return Numbers(("synchronizer", "method", "point", "predicted by the surfaces",
+    return Numbers(("synchronizer", "simulator", "method", "point", "predicted by the surfaces",
                     "recomputed by the simulator", "D (optimized)", "D (simulator)",
                     "evaluations"), tuple(rows),
-                   "; ".join(f"{r[1]}: D {r[5]} / simulator {r[6]}" for r in rows))
+                   "; ".join(f"{r[1]} {r[2]}: D {r[6]} / simulator {r[7]}" for r in rows))
 
 
 def pipeline_time(root: Path) -> dict | None:

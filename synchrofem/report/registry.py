@@ -513,12 +513,16 @@ def _beyond_items() -> list[Item]:
                     "conditions only); docs/beyond.md.",
                     files=(f"blocking/blocking_{slug}.png", f"blocking/blocking_{slug}.csv"),
                     numbers=partial(numbers.blocking, synchronizers=(syn,))),)))
-    out.append(Item(
-        "beyond_ga", "Genetic optimization", "beyond",
-        "differential evolution on the fitted response surfaces and on the simulator, against "
-        "the desirability optimum (thesis 5.3 future work)",
-        (Source("beyond", "analogue", "Not in the thesis; docs/beyond.md.",
-                draw=draw.ga_optima, numbers=numbers.ga),)))
+    for stem, sim in (("ga_doe_*", "the analytical model"),
+                      ("ga_mbd-submodel_*", "the flexible sub-model")):
+        out.append(Item(
+            "beyond_" + stem.rstrip("_*").replace("-", "_"),
+            f"Genetic optimization on {sim}", "beyond",
+            f"differential evolution on the response surfaces fitted to {sim}'s DOE and "
+            f"directly on {sim}, against the desirability optimum (thesis 5.3 future work)",
+            (Source("beyond", "analogue", "Not in the thesis; docs/beyond.md.",
+                    draw=partial(draw.ga_optima, name=stem + ".json"),
+                    numbers=partial(numbers.ga, pattern=stem + ".json")),)))
     return out
 
 

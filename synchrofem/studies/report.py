@@ -10,7 +10,7 @@ items of the report that are computed rather than collected (docs/beyond.md).
   ``blocking/blocking_<syn>.csv|json``);
 * ``[optimize]`` -- differential evolution on the saved response surfaces of the DOE study and
   on the simulator, against the saved desirability optimum (:mod:`synchrofem.optimize`;
-  ``optimize/ga_<folder>.json``). Needs the DOE study's results (``doe`` folder); without
+  ``optimize/ga_<doe>_<folder>.json``). Needs the DOE study's results (``doe`` folder); without
   them the part is recorded as skipped.
 
 The golden, Monte Carlo and optimization parts are saved with a hash of their configuration
@@ -96,7 +96,7 @@ SCHEMA = Schema({
     })),
     "blocking": Field(dict, table=Schema({"synchronizers": _SYNS,
                                           "grid": Field(int, low=11, high=1001)})),
-    "optimize": Field(dict, table=Schema({
+    "optimize": Field(list, min_items=1, items=Field(dict, table=Schema({
         "doe": Field(str, check=check_name, help="results folder of the DOE study"),
         "folders": Field(list, min_items=1, unique=True, items=Field(str)),
         "seed": Field(int, low=0, high=2**32 - 1),
@@ -105,7 +105,7 @@ SCHEMA = Schema({
         "workers": Field(int, low=1, high=MAX_WORKERS),
         "scheduler": Field(str, help="dask scheduler tcp://HOST:PORT"),
         "surface": _DE, "simulator": _DE,
-    })),
+    }))),
 })
 GOLDEN_FACTORS = ["mu", "Fapp_N", "Tapp_s", "dOmega_rpm", "inertia_kgm2", "Td_Nm"]
 # Tables 4.3-4.5: the thesis's transform (lambda) and model per response column of Table 4.2
@@ -195,33 +195,45 @@ def blocking_charts(cfg: dict, outdir: Path) -> dict:
     return out
 
 
-def ga(cfg: dict, outdir: Path, results_root: Path) -> dict:
+def ga_name(doe: str, folder: str) -> str:
+    """File stem of one GA comparison: ``ga_<DOE results folder>_<synchronizer folder>``
+    (``ga_doe_sc74``, ``ga_mbd-submodel_sc74``)."""
+    return f"ga_{doe.replace('/', '-')}_{folder}"
+
+
+def ga(cfgs: list[dict], outdir: Path, results_root: Path) -> dict:
+    """Each ``[[optimize]]`` entry: differential evolution on the saved response surfaces of
+    its DOE study (``doe``) and directly on its simulator (``model``), against the saved
+    desirability optimum."""
     sub = outdir / "optimize"
-    doe = results_root / cfg.get("doe", "doe")
     out = {}
-    for folder in cfg.get("folders", ["sc74"]):
-        opt = doe / folder / "optimum.json"
-        if not opt.exists():
-            out[folder] = {"skipped": f"no {opt} (run make study-doe-analytic first)"}
-            continue
-        saved = json.loads(opt.read_text())
-        syn = saved["synchronizer"]
-        model = cfg.get("model", "analytic")
-        key = params_hash((cfg, hashlib.sha256(opt.read_bytes()).hexdigest()))
-        path = sub / f"ga_{folder}.json"
-        if _fresh(path, key):
-            out[folder] = json.loads(path.read_text())
-            continue
-        engine = cfg.get("engine", "inline")
-        res = optimize.compare(doe / folder, load_simulator(model, syn),
-                               seed=int(cfg.get("seed", 0)), de=cfg.get("surface"),
-                               simulator_de=cfg.get("simulator"),
-                               store=sub / "store" if engine != "inline" else None,
-                               engine=engine, workers=cfg.get("workers"),
-                               scheduler=cfg.get("scheduler"))
-        res |= {"key": key, "doe_folder": str(doe / folder), "simulator": model}
-        atomic_write_json(path, res)
-        out[folder] = res
+    for cfg in cfgs:
+        doe_name = cfg.get("doe", "doe")
+        doe = results_root / doe_name
+        for folder in cfg.get("folders", ["sc74"]):
+            name = ga_name(doe_name, folder)
+            opt = doe / folder / "optimum.json"
+            if not opt.exists():
+                out[name] = {"skipped": f"no {opt} (run the {doe_name} study first)"}
+                continue
+            saved = json.loads(opt.read_text())
+            syn = saved["synchronizer"]
+            model = cfg.get("model", "analytic")
+            key = params_hash((cfg, hashlib.sha256(opt.read_bytes()).hexdigest()))
+            path = sub / f"{name}.json"
+            if _fresh(path, key):
+                out[name] = json.loads(path.read_text())
+                continue
+            engine = cfg.get("engine", "inline")
+            res = optimize.compare(doe / folder, load_simulator(model, syn),
+                                   seed=int(cfg.get("seed", 0)), de=cfg.get("surface"),
+                                   simulator_de=cfg.get("simulator"),
+                                   store=sub / f"{name}_store" if engine != "inline" else None,
+                                   engine=engine, workers=cfg.get("workers"),
+                                   scheduler=cfg.get("scheduler"))
+            res |= {"key": key, "doe_folder": str(doe / folder), "simulator": model}
+            atomic_write_json(path, res)
+            out[name] = res
     return {k: ({o["method"]: o["D"] for o in v["optima"]} if "optima" in v else v)
             for k, v in out.items()}
 
