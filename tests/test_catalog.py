@@ -3,6 +3,7 @@
 import dataclasses
 import math
 import tomllib
+from pathlib import Path
 
 import pytest
 
@@ -122,3 +123,10 @@ def test_chamfer_travels_fit_in_the_tooth_roofs(name):
     t = math.tan(syn.a("blocker_chamfer_angle"))
     assert syn.a("blocker_chamfer_depth") <= 0.5 * lay.t_ring / t
     assert syn.a("dog_chamfer_depth") <= 0.5 * lay.t_spline / t
+
+
+def test_the_assumptions_document_is_the_catalog_s():
+    """docs/assumptions.md is generated (`make assumptions`): a changed assumption without a
+    regenerated document fails here, so the README's one place of assumptions stays true."""
+    doc = Path(__file__).resolve().parents[1] / "docs" / "assumptions.md"
+    assert doc.read_text() == catalog.assumptions_markdown()
