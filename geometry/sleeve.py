@@ -1,7 +1,10 @@
 """Sliding sleeve: internal splines ending in chamfered dog teeth (both ends), fork groove on
 the outside, V-shaped detent groove across the teeth at the centre plane.
 
-Axisymmetric detail: the spline becomes a solid band from the root down to ``eq_r``.
+Axisymmetric detail: the spline becomes a solid band from the root down to ``eq_r``; the
+detent groove is the part of the V that reaches beyond the band, left out when it would be
+shallower than :data:`MIN_NOTCH_M` (a notch of a few hundredths of a millimetre only makes
+sliver elements: DC-170's vertex lies 0.066 mm beyond its band).
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ import numpy as np
 
 from geometry import occ
 from geometry.profile import Profile, point_on_segment, polygon
+
+MIN_NOTCH_M = 0.3e-3     # shallowest detent notch of the axisym band (the meshes' 0.3 mm edges)
 
 
 @dataclass(frozen=True)
@@ -39,7 +44,7 @@ def profile(p: SleeveParams, detail: str) -> Profile:
     rf = p.outer_r_m - p.fork_groove_depth_m
     inner = p.eq_r_m if detail == "axisym" else p.root_r_m
     segs = [((a, inner), "spline_flanks" if detail == "axisym" else "spline_root")]
-    if detail == "axisym" and p.groove_vertex_r_m > inner:
+    if detail == "axisym" and p.groove_vertex_r_m - inner >= MIN_NOTCH_M:
         h = (p.groove_vertex_r_m - inner) * math.tan(p.groove_half_angle_rad)
         segs += [((p.x_m - h, inner), "detent_groove"),
                  ((p.x_m, p.groove_vertex_r_m), "detent_groove"),
