@@ -39,10 +39,11 @@ def describe(kind: str) -> str:
 # "default"): "full" (teeth modelled) wherever it changes a free-free first flexible frequency
 # of the neutral or engaged assembly by more than 5 % against "axisym" (tooth rows as bands of
 # equal section), as measured by the modal study (results/modal/summary.md, "axisym vs full";
-# SC-74 -8.6 % / -14 %, TC-100 -15 % / -18 %); the study flags any entry that disagrees with
+# neutral / engaged: SC-74 -8.8 / -15.8 %, DC-170 -3.2 / -9.8 %, TC-100 -15.1 / -18.8 %, so
+# "full" for all three); the study flags any entry that disagrees with
 # its own measurement. Everywhere else (`case_model`, the CLI) "axisym" is the default: tests
 # and quick runs; pass detail="full" for the teeth.
-DEFAULT_DETAIL = {"SC-74": "full", "DC-170": "axisym", "TC-100": "full"}
+DEFAULT_DETAIL = {"SC-74": "full", "DC-170": "full", "TC-100": "full"}
 DETAIL_RULE = 0.05
 
 
