@@ -7,7 +7,10 @@ finite elements of :mod:`synchrofem.fe`.
   beams with bore couplings, bearings and the applied inertia (:func:`add_shafts`);
 * :mod:`~synchrofem.assembly.cases` — a part or assembly meshed (:mod:`synchrofem.mesh`), tied
   and assembled (:class:`CaseModel`), and the constrained system with the rigid-mode count its
-  tie/bearing graph allows (:func:`build_case`).
+  tie/bearing graph allows (:func:`build_case`);
+* :mod:`~synchrofem.assembly.superelement` — a part as a Craig-Bampton superelement on the
+  axial and torsional face averages of its contact surfaces, in a floating frame
+  (:func:`~synchrofem.assembly.superelement.body_superelement`; docs/superelement.md).
 """
 
 from synchrofem.assembly.cases import (

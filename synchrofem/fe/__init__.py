@@ -33,6 +33,8 @@ One concept per module:
   eigenproblem of a damped or gyroscopic system (whirl frequencies);
 * :mod:`~synchrofem.fe.reduction` — static condensation onto boundary rows (flexibility of a
   body seen from its contact nodes), used by the contact sub-model;
+  :mod:`~synchrofem.fe.generalized_cb` — Craig-Bampton onto generalized face coordinates
+  (area-weighted face averages) in a floating frame;
 * :mod:`~synchrofem.fe.tetasm`, :mod:`~synchrofem.fe.pardiso`, :mod:`~synchrofem.fe.heap` —
   fast kernels: vectorized tetra10 assembly, the direct PARDISO interface, giving freed heap
   memory back to the system.
