@@ -65,8 +65,8 @@ from skfem.quadrature import get_quadrature
 from skfem.refdom import RefTri
 
 from synchrofem.errors import InputError
-from synchrofem.fe.eigen import blas_threads, factorize
-from synchrofem.fe.reduction import support_dofs
+from synchrofem.fe.eigen import blas_threads
+from synchrofem.fe.reduction import FloatingInverse
 from synchrofem.fe.surface import tri6_derivatives, tri6_shape
 
 DENSE_EIGEN = 1500   # models up to this many DOFs get their fixed-interface modes densely
@@ -184,21 +184,17 @@ class _Floating:
     """Solves of the floating (or supported) body: K^+ Y and the constrained statics."""
 
     def __init__(self, K, G, R_all, backend):
-        n = K.shape[0]
         self.R = R_all
         GR = np.asarray(G @ R_all)
         if np.linalg.matrix_rank(GR) < R_all.shape[1]:
             raise InputError("B", "the interface rows and the frame do not hold every rigid "
                              "mode (G R is rank deficient)")
-        self.keep = (np.setdiff1d(np.arange(n), support_dofs(R_all)) if R_all.shape[1]
-                     else np.arange(n))
-        if R_all.shape[1]:
-            self.RtR_inv = np.linalg.inv(R_all.T @ R_all)
         try:
-            self.solve, self.backend = factorize(K[self.keep][:, self.keep].tocsr(), backend)
+            self.inverse = FloatingInverse(K, R_all if R_all.shape[1] else None, backend)
         except RuntimeError as exc:
             raise InputError("rigid", "K on the support of the given rigid modes is singular: "
                              f"rigid + frame must span the null space of K ({exc})") from None
+        self.solve = self.inverse.solve
         self.G = G
         self.Z = self.pinv(G.T.toarray())                      # K^+ G^T (n, m + c)
         W = np.asarray(G @ self.Z)
@@ -209,18 +205,9 @@ class _Floating:
         self.saddle = sla.lu_factor(S)
         self.nm = nm
 
-    def project(self, Y):
-        if not self.R.shape[1]:
-            return Y
-        return Y - self.R @ (self.RtR_inv @ (self.R.T @ Y))
-
     def pinv(self, Y: np.ndarray) -> np.ndarray:
         """K^+ Y = Q K_s^-1 Q^T Y (columns of Y)."""
-        Y = self.project(np.asarray(Y, float).reshape(self.R.shape[0], -1))
-        Z = np.zeros_like(Y)
-        Z[self.keep] = np.asarray(self.solve(np.ascontiguousarray(Y[self.keep]))
-                                  ).reshape(len(self.keep), -1)
-        return self.project(Z)
+        return self.inverse(Y)
 
     def constrained(self, g: np.ndarray, f: np.ndarray | None = None) -> np.ndarray:
         """u with K u + G^T Lam = f, G u = g (columns of g and f)."""

@@ -242,6 +242,38 @@ class Flexibility:
         return v
 
 
+class FloatingInverse:
+    """``K^+ Y`` of a supported body (``rigid=None``: K^-1 Y) or of a floating one with the
+    rigid modes R (n, r): K^+ = Q K_s^-1 Q^T, Q = I - R (R^T R)^-1 R^T, K_s the body held at
+    :func:`support_dofs` (one factorization, any number of right-hand sides). ``project``
+    applies Q (self-equilibrated loads, displacements with R^T u = 0); ``solve.free()``
+    releases the factor."""
+
+    def __init__(self, K: sp.spmatrix, rigid=None, backend: str = "auto"):
+        K = sp.csr_matrix(K)
+        n = K.shape[0]
+        self.R = np.zeros((n, 0)) if rigid is None else np.asarray(rigid, float).reshape(n, -1)
+        if self.R.shape[1]:
+            self.keep = np.setdiff1d(np.arange(n), support_dofs(self.R))
+            self._RtR_inv = np.linalg.inv(self.R.T @ self.R)
+            K = K[self.keep][:, self.keep].tocsr()
+        else:
+            self.keep = np.arange(n)
+        self.solve, self.backend = factorize(K, backend)
+
+    def project(self, Y: np.ndarray) -> np.ndarray:
+        if not self.R.shape[1]:
+            return Y
+        return Y - self.R @ (self._RtR_inv @ (self.R.T @ Y))
+
+    def __call__(self, Y: np.ndarray) -> np.ndarray:
+        Y = self.project(np.asarray(Y, float).reshape(self.R.shape[0], -1))
+        Z = np.zeros_like(Y)
+        Z[self.keep] = np.asarray(self.solve(np.ascontiguousarray(Y[self.keep]))
+                                  ).reshape(len(self.keep), -1)
+        return self.project(Z)
+
+
 def flexibility(K: sp.spmatrix, B: sp.spmatrix, loads=None, rigid=None,
                 backend: str = "auto") -> Flexibility:
     """Condense ``K`` (n, n; supported, or floating with rigid modes ``rigid`` (n, r)) onto
@@ -255,27 +287,15 @@ def flexibility(K: sp.spmatrix, B: sp.spmatrix, loads=None, rigid=None,
     L = np.zeros((n, 0)) if loads is None else _dense(loads).reshape(n, -1)
     m, k = B.shape[0], L.shape[1]
     Bt = B.T.tocsc()
-    if rigid is None:
-        R = np.zeros((n, 0))
-        solve, _ = factorize(K, backend)
-        keep = np.arange(n)
-    else:
-        R = np.asarray(rigid, float).reshape(n, -1)
-        keep = np.setdiff1d(np.arange(n), support_dofs(R))
-        solve, _ = factorize(K[keep][:, keep].tocsr(), backend)
-    G = np.linalg.inv(R.T @ R) if R.shape[1] else np.zeros((0, 0))
+    inv = FloatingInverse(K, rigid, backend)
+    R = inv.R
     t1 = time.perf_counter()
     BZ = np.empty((m, m + k))
     LZ = np.empty((k, m + k))
     for j in range(0, m + k, CHUNK):                 # columns of [B^T, L], a chunk at a time
         j2 = min(m + k, j + CHUNK)
         Y = np.hstack([Bt[:, j:min(j2, m)].toarray(), L[:, max(j, m) - m:max(j2, m) - m]])
-        if R.shape[1]:
-            Y = Y - R @ (G @ (R.T @ Y))                            # Q^T Y: equilibrated
-        Z = np.zeros_like(Y)
-        Z[keep] = np.asarray(solve(np.ascontiguousarray(Y[keep]))).reshape(len(keep), -1)
-        if R.shape[1]:
-            Z = Z - R @ (G @ (R.T @ Z))                            # Q K_s^-1 Q^T Y
+        Z = inv(Y)                                                 # Q K_s^-1 Q^T Y
         BZ[:, j:j + Z.shape[1]] = B @ Z
         LZ[:, j:j + Z.shape[1]] = L.T @ Z
     t2 = time.perf_counter()
