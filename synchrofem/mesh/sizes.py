@@ -3,7 +3,8 @@
 * ``part``: a part on its own (the convergence study refines from there);
 * ``assembly``: the coarsest size at which the neutral and the engaged assembly of the
   synchronizer pass the geometry's quality threshold in both details (min SICN 0.05; SC-74
-  fails at 8 mm), 150k / 245k / 150k DOF in the axisymmetric detail (docs/modal.md).
+  fails at 8 mm), 112k / 180k / 107k DOF in the axisymmetric detail, 259k / 336k / 259k in the full
+  detail (docs/modal.md).
 
 Curvature (8 elements per 2 pi) and the refinement field make the mesh finer on cones, teeth
 and the detent balls.

@@ -297,8 +297,7 @@ def _write_cases(cases: list[dict], outdir: Path) -> None:
                        energy_balance_error=d["energy_balance_error"],
                        lcp_complementarity=d["lcp"]["complementarity"],
                        effective_radius_mm=1e3 * d["faces_at_peak"][0]["effective_radius_m"],
-                       contact_area_fraction=d["faces_at_peak"][0]["contact_area_m2"] /
-                       max(1e-30, max(f["contact_area_m2"] for f in d["faces_at_peak"])))
+                       contact_area_mm2=1e6 * d["faces_at_peak"][0]["contact_area_m2"])
         rows.append(row)
         for src, v in c["reported"]:
             ours = c["responses"]["Ts_s"]
