@@ -15,9 +15,11 @@ from synchrofem.mechanism import from_catalog, phase_model_equivalent, run
 from synchrofem.mechanism.cone import ConeLaw, rigid_contact
 from synchrofem.mechanism.dof import report
 from synchrofem.mechanism.params import dog_start_for_landing
-from synchrofem.mechanism.solve import _element_force
+from synchrofem.mechanism.solve import element_force
 from synchrofem.shift import from_catalog as shift_params
 from synchrofem.shift import simulate as shift_simulate
+
+SLIDING_M_S = 1e-2          # a contact slipping faster than this is sliding
 
 
 @pytest.fixture(scope="module")
@@ -61,10 +63,11 @@ def test_energy_balance_closes(limit):
 
 @pytest.mark.slow
 def test_detent_force_on_the_flank_is_the_breakthrough_load(limit):
-    """While a ball climbs its flank, the axial force of the n struts' detents is
-    design.breakthrough_load at the ball's radial load: exactly (1e-9, with the regularized
-    friction coefficient of the slip speed) for the radial contact force, and within 1 % for
-    the spring force where the ball's radial inertia force is below 0.5 % of it."""
+    """While a ball climbs its flank (sliding: the elastic-plastic friction on its Coulomb
+    bound), the axial force of the n struts' detents is design.breakthrough_load at the
+    ball's radial load: exactly (1e-9, with the catalog mu) for the radial contact force, and
+    within 1 % for the spring force where the ball's radial inertia force is below 0.5 % of
+    it."""
     _, r = limit
     p, sys, tr = r.params, r.system, r.trajectory
     el = sys.element("detent1_flank_rear")
@@ -77,7 +80,7 @@ def test_detent_force_on_the_flank_is_the_breakthrough_load(limit):
     for j in range(len(tr.t)):
         q, v = tr.q[:, j], tr.v[:, j]
         g, _, n, vt = el.state(q, v)
-        if tr.t[j] > t_block or g >= 0 or abs(vt[0]) < 100 * p.friction_eps_m_s:
+        if tr.t[j] > t_block or g >= 0 or not _sliding(sys, tr, el, j, n, vt):
             continue
         if sys.element("detent1_flank_front").state(q, v)[0] < 0:
             continue
@@ -85,12 +88,12 @@ def test_detent_force_on_the_flank_is_the_breakthrough_load(limit):
             continue
         if abs(abs(el.geometry.evaluate(q)[1][0]) - math.sin(theta)) > 1e-9:
             continue                                     # on the flank, not on the edge
-        f = _element_force(el, tr.t[j], q, v, sys.n)
-        mu_eff = p.detent_mu * abs(vt[0]) / math.hypot(vt[0], p.friction_eps_m_s)
+        f = element_force(sys, tr, el.name, j)
+        mu_eff = p.detent_mu
         per = float(breakthrough_load(1.0, theta, mu_eff, 1))
         assert f[ix] == pytest.approx(-per * f[iy], rel=1e-9)
         exact += 1
-        y_acc = float(r.trajectory.system.M_inv[iy] @ _total_force(sys, tr.t[j], q, v))
+        y_acc = float(r.trajectory.system.M_inv[iy] @ _total_force(sys, tr, j))
         f_sp = spring.force_N(q)
         if abs(m_y * y_acc) < 0.005 * f_sp:
             assert f[ix] == pytest.approx(float(breakthrough_load(
@@ -99,10 +102,19 @@ def test_detent_force_on_the_flank_is_the_breakthrough_load(limit):
     assert exact > 5 and quasi > 3, (exact, quasi)
 
 
-def _total_force(sys, t, q, v):
+def _sliding(sys, tr, el, j, n, vt) -> bool:
+    """The elastic-plastic law of contact ``el`` sits on its Coulomb bound at sample j: the
+    elastic displacement is beyond the slip limit mu N / k_t, in the direction of the slip."""
+    zs = sys.friction_slot_map[[e.name for e in sys.elements].index(el.name)]
+    z = tr.z[zs, j]
+    z_max = el.friction.mu * n * el.friction_scale(0.0) / el.friction.stiffness_N_m
+    return abs(vt[0]) > SLIDING_M_S and z[0] * vt[0] > 0 and abs(z[0]) > z_max
+
+
+def _total_force(sys, tr, j):
     out = np.zeros(sys.n)
     for el in sys.elements:
-        out += _element_force(el, t, q, v, sys.n)
+        out += element_force(sys, tr, el.name, j)
     return out
 
 
@@ -119,13 +131,13 @@ def test_chamfer_torque_during_turn_back_is_the_index_torque(limit):
         for j in np.flatnonzero((tr.t > raw["synchronized_s"]) & (tr.t < raw["ring_passed_s"])):
             q, v = tr.q[:, j], tr.v[:, j]
             g, _, n, vt = el.state(q, v)
-            if g >= 0 or abs(vt[0]) < 100 * p.friction_eps_m_s or abs(
+            if g >= 0 or not _sliding(sys, tr, el, j, n, vt) or abs(
                     el.geometry.normal(q)[0]) < 0.2:
                 continue
-            f = _element_force(el, tr.t[j], q, v, sys.n)
+            f = element_force(sys, tr, name, j)
             axial, torque = f[sys.index("x_sleeve")], f[sys.index("th_sleeve")]
-            # the regularized law at this slip speed: mu_eff = mu |v| / sqrt(v^2 + eps^2)
-            mu_eff = p.chamfer_mu * abs(vt[0]) / math.hypot(vt[0], p.friction_eps_m_s)
+            # sliding: the elastic-plastic law sits on its Coulomb bound mu N
+            mu_eff = p.chamfer_mu
             ratio = float(index_torque(1.0, p.pitch_radius_m, p.chamfer_angle_rad, mu_eff))
             assert abs(torque) / abs(axial) == pytest.approx(ratio, rel=1e-9)
             checked += 1
@@ -196,3 +208,15 @@ def test_bad_input_is_one_line_exit_2(capsys):
         assert len(err) == 1, (argv, err)
     with pytest.raises(InputError, match="chamfer"):
         from_catalog("SC-74", chamfer_angle_rad=math.radians(90.0))
+
+
+@pytest.mark.slow
+def test_sync_time_converges_in_the_tangential_stiffness():
+    """The elastic-plastic friction law's one regularization parameter, k_t: ten times
+    stiffer tangential springs (stuck slots, splines, chamfers closer to the set-valued stick)
+    move the catalog SC-74 t_s by less than 0.05 % (docs/mbd.md: the regularized law moved it
+    by 0.9 % per decade of eps, and did not converge)."""
+    ts = [run(from_catalog("SC-74", tangential_stiffness_ratio=k)) for k in (1.0, 10.0)]
+    assert all(r.status == "engaged" for r in ts)
+    assert ts[1].sync_time_s == pytest.approx(ts[0].sync_time_s, rel=5e-4)
+    assert all(r.trajectory.energy_balance_error < 1e-3 for r in ts)

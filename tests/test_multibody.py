@@ -161,3 +161,67 @@ def test_two_coaxial_cylindrical_joints_are_redundant():
               Joint(None, "shaft", "cylindrical", (0.1, 0, 0), (1, 0, 0))]
     r = mobility(["shaft"], joints)
     assert r["gruebler_kutzbach"] == -2 and r["mobility"] == 2 and r["redundant"] == 4
+
+
+def _pushed_block(friction, push, t_end, m=1.0, W=100.0, k=1e7):
+    """Block pressed on a floor by W, pushed sideways by push(t)."""
+    b = SystemBuilder()
+    ix = b.rigid("block", {"x": m, "y": m})
+    b.add(Actuator("load", np.array([ix["y"]]), np.array([1.0]), lambda t: -W))
+    b.add(Actuator("push", np.array([ix["x"]]), np.array([1.0]), push))
+    b.add(Contact("floor", LinearGap([ix["x"], ix["y"]], [0.0, 1.0], 0.0, [[1.0], [0.0]]),
+                  Penalty(k, 2 * math.sqrt(k * m)), friction))
+    s = b.build()
+    return simulate(s, [0.0, -W / k], [0.0, 0.0], t_end, rtol=1e-10,
+                    atol=np.concatenate([np.full(2 * s.n, 1e-13), np.full(4, 1e-9),
+                                         np.full(s.n_friction_states, 1e-14)]))
+
+
+def test_elastic_plastic_friction_sticks_exactly_then_slides_with_the_closed_form():
+    """Elastic-plastic law, push c t against mu W (no tangential damping): stuck, the block
+    is a mass on the tangential spring, x = c/k_t (t - sin(w t)/w), w^2 = k_t/m; it slides
+    from t1, where k_t x(t1) = mu W (k_t x reaches the bound), with exactly m x'' = c t - mu W:
+    x = x1 + v1 (t - t1) + c (t^3 - t1^3)/(6m) - c t1^2 (t - t1)/(2m) - mu W (t - t1)^2/(2m).
+    The dissipation is mu W times the slip distance."""
+    m, W, mu, c, kt, t_end = 1.0, 100.0, 0.3, 40.0, 1e6, 1.0
+    tr = _pushed_block(Friction(mu, 1e-4, stiffness_N_m=kt, relaxation_s=1e-6),
+                       lambda t: c * t, t_end)
+    w = math.sqrt(kt / m)
+    x, t = tr.coordinate("x"), tr.t
+    stick = c / kt * (t - np.sin(w * t) / w)
+    t1 = mu * W / c
+    for _ in range(50):                  # k_t x(t1) = mu W
+        t1 = mu * W / c + math.sin(w * t1) / w
+    before = t < t1
+    assert np.max(np.abs(x[before] - stick[before])) < 1e-6 * mu * W / kt
+    x1, v1 = mu * W / kt, c / kt * (1 - math.cos(w * t1))
+    d = t_end - t1
+    exact = (x1 + v1 * d + c * (t_end ** 3 - t1 ** 3) / (6 * m) - c * t1 ** 2 * d / (2 * m)
+             - mu * W * d ** 2 / (2 * m))
+    assert x[-1] == pytest.approx(exact, rel=1e-7)
+    e = tr.energy
+    assert tr.energy_balance_error < 1e-9
+    # the law took k_t x1^2 / 2 while stuck and mu W per metre while sliding; what it still
+    # stores (k_t z^2 / 2, z = z_max + tau v in slip) is not yet dissipated
+    stored = 0.5 * kt * float(tr.z[0, -1]) ** 2
+    assert e["friction_dissipation_J"][-1] == pytest.approx(
+        0.5 * kt * x1 ** 2 + mu * W * (x[-1] - x1) - stored, rel=1e-7)
+
+
+def test_elastic_plastic_friction_holds_a_stuck_force_without_creep():
+    """Push ramped to F = 0.8 mu W, then held: the elastic-plastic law (with tangential
+    damping) comes to rest at exactly x = F / k_t; the regularized law creeps on at
+    v ~ eps F / (mu W) (Coulomb: stuck)."""
+    m, W, mu, kt = 1.0, 100.0, 0.3, 1e6
+    F = 0.8 * mu * W
+
+    def push(t):
+        return F * min(t / 0.05, 1.0)
+    ep = _pushed_block(Friction(mu, 1e-4, stiffness_N_m=kt, damping_Ns_m=2 * math.sqrt(kt * m),
+                                relaxation_s=1e-6), push, 0.5)
+    x = ep.coordinate("x")
+    assert x[-1] == pytest.approx(F / kt, rel=1e-6)
+    assert ep.energy_balance_error < 1e-9
+    reg = _pushed_block(Friction(mu, 1e-4), push, 0.5)
+    creep = reg.coordinate("x")[-1] - reg.coordinate("x")[np.searchsorted(reg.t, 0.25)]
+    assert creep > 0.1 * 0.25 * 1e-4 * F / (mu * W)

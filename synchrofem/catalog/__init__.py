@@ -291,6 +291,7 @@ _ASSUMPTION_BOUNDS = {  # SI
     "contact_damping_ratio": (0.0, 5.0),
     "spline_friction_coefficient": (0.0, 0.5),
     "friction_velocity_scale": (1e-8, 1e-2),
+    "tangential_stiffness_ratio": (0.01, 100.0),
     "dog_start_angle": (-6.3, 6.3),
 }
 

@@ -12,6 +12,7 @@ from synchrofem.mechanism import BODIES, TOLERANCES, from_catalog, run
 from synchrofem.mechanism import plot as mplot
 from synchrofem.mechanism.dof import report as dof_report
 from synchrofem.mechanism.flexible import cone_laws
+from synchrofem.mechanism.params import FRICTION_LAWS
 from synchrofem.mechanism.vtk import MAX_FRAMES, write_series
 from synchrofem.store import atomic_write_json, to_json
 from synchrofem.table import write_columns
@@ -19,6 +20,7 @@ from synchrofem.table import write_columns
 CHAMFER_DEG = number(0.0, 90.0, "deg", True, True)
 GAP_MM = number(0.0, None, "mm")
 EPS = number(0.0, None, "mm/s", True)
+RATIO = number(0.0, None, "", True)
 
 
 def overrides(args) -> dict:
@@ -30,6 +32,10 @@ def overrides(args) -> dict:
         out["strut_lug_gap_m"] = args.strut_lug_gap_mm * 1e-3
     if args.friction_eps_mm_s is not None:
         out["friction_eps_m_s"] = args.friction_eps_mm_s * 1e-3
+    if args.friction_law is not None:
+        out["friction_law"] = args.friction_law
+    if args.tangential_stiffness_ratio is not None:
+        out["tangential_stiffness_ratio"] = args.tangential_stiffness_ratio
     if args.dog_angle_seed is not None:
         out["dog_start_rad"] = random.Random(args.dog_angle_seed).uniform(0.0, 2.0 * math.pi)
     elif args.dog_angle_deg is not None:
@@ -96,7 +102,13 @@ def register(sub) -> None:
     p.add_argument("--strut-lug-gap-mm", dest="strut_lug_gap_mm", type=GAP_MM,
                    help="neutral gap between strut ends and ring lugs, mm")
     p.add_argument("--friction-eps-mm-s", dest="friction_eps_mm_s", type=EPS,
-                   help="velocity scale of the regularized Coulomb law, mm/s (> 0)")
+                   help="velocity scale of the regularized Coulomb law (and the drag), mm/s "
+                   "(> 0)")
+    p.add_argument("--friction-law", dest="friction_law", choices=FRICTION_LAWS,
+                   help="elastic-plastic (default: stick without creep) or regularized Coulomb")
+    p.add_argument("--tangential-stiffness-ratio", dest="tangential_stiffness_ratio",
+                   type=RATIO, help="tangential / normal stiffness of the elastic-plastic "
+                   "friction law (> 0)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--dog-angle-deg", dest="dog_angle_deg", type=float,
                    help="start angle of the dog teeth relative to the sleeve teeth, deg")

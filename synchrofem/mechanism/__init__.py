@@ -8,7 +8,7 @@ shift emerge from the contacts and are detected afterwards (:mod:`.phases`).
 >>> from synchrofem.mechanism import from_catalog, run
 >>> r = run(from_catalog("SC-74"))                     # doctest: +SKIP
 >>> r.status, round(r.sync_time_s, 3)                  # doctest: +SKIP
-('engaged', 0.723)
+('engaged', 0.752)
 """
 
 from synchrofem.mechanism.flexible import cone_laws

@@ -84,6 +84,27 @@ def _damping(zeta: float, k: float, a: np.ndarray, idx, M_inv_diag) -> float:
     return 2.0 * zeta * math.sqrt(k / inv) if inv > 0 else 0.0
 
 
+def friction(p: MechanismParameters, mu: float, normal_stiffness_N_m: float, t_dirs, idx,
+             M_inv_diag) -> Friction:
+    """The friction law of a contact: regularized Coulomb (``friction_law`` "regularized"), or
+    elastic-plastic with tangential stiffness k_t = ``tangential_stiffness_ratio`` x the
+    contact's normal stiffness (Mindlin's ratio for two steel bodies, 2 (1 - nu) / (2 - nu) =
+    0.82 at nu = 0.3, is the physical value; a rigid-body regularization otherwise: t_s
+    converges as it grows, docs/mbd.md), damping c_t = 2 zeta sqrt(k_t m_t) and return time
+    tau = sqrt(m_t / k_t) on the effective mass m_t of the slip directions ``t_dirs`` (columns;
+    the largest of them: no direction under-damped)."""
+    if p.friction_law == "regularized":
+        return Friction(mu, p.friction_eps_m_s)
+    kt = p.tangential_stiffness_ratio * normal_stiffness_N_m
+    t_dirs = np.asarray(t_dirs, float).reshape(len(idx), -1)
+    inv = [float(np.sum(t_dirs[:, j] ** 2 * M_inv_diag[np.asarray(idx)]))
+           for j in range(t_dirs.shape[1])]
+    m_t = max(1.0 / x for x in inv if x > 0)
+    return Friction(mu, p.friction_eps_m_s, stiffness_N_m=kt,
+                    damping_Ns_m=2.0 * p.contact_damping_ratio * math.sqrt(kt * m_t),
+                    relaxation_s=math.sqrt(m_t / kt))
+
+
 def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) -> System:
     """The mechanism's system. ``cone_laws`` (one per face): condensed elastic cone laws
     (flexible cones); None: rigid cones with the penalty ``cone_penalty_N_m``."""
@@ -142,7 +163,8 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
                                 -math.cos(theta)])
             b.add(Contact(f"detent{k}_{side}", geo,
                           penalty(m * p.ball_stiffness_N_m, a_flank, idx),
-                          Friction(p.detent_mu, p.friction_eps_m_s)))
+                          friction(p, p.detent_mu, m * p.ball_stiffness_N_m,
+                                   [-a_flank[2], a_flank[2], a_flank[0]], idx, minv)))
         iy = np.array([ix[f"y_ball{k}"]])
         b.add(Spring(f"detent_spring{k}", iy, np.array([1.0]), m * p.spring_stiffness_N_m,
                      m * p.spring_preload_N, -p.groove_clearance_m))
@@ -156,20 +178,23 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         b.add(Contact(f"strut{k}_lug", LinearGap(idx, a, p.strut_lug_gap_m,
                                                  [[0.0], [0.0], [p.lug_radius_m]]),
                       penalty(m * p.penalty_N_m / p.n_struts, a, idx),
-                      Friction(p.lug_mu, p.friction_eps_m_s)))
+                      friction(p, p.lug_mu, m * p.penalty_N_m / p.n_struts,
+                               [0.0, 0.0, p.lug_radius_m], idx, minv)))
     for name, sign in (("lug_window_pos", 1.0), ("lug_window_neg", -1.0)):
         idx = [ix["th_ring1"], ix["x_ring1"]]
         a = np.array([-sign * p.lug_radius_m, 0.0])
         b.add(Contact(name, LinearGap(idx, a, p.lug_radius_m * p.lug_window_rad,
                                       [[0.0], [1.0]]),
-                      penalty(p.penalty_N_m, a, idx), Friction(p.lug_mu, p.friction_eps_m_s)))
+                      penalty(p.penalty_N_m, a, idx),
+                      friction(p, p.lug_mu, p.penalty_N_m, [0.0, 1.0], idx, minv)))
     r_b = p.pitch_radius_m
     phi_b = 0.5 * p.spline_backlash_m / r_b
     for name, sign in (("spline_pos", 1.0), ("spline_neg", -1.0)):
         idx = [ix["th_sleeve"], ix["x_sleeve"]]
         a = np.array([-sign * r_b, 0.0])
         b.add(Contact(name, LinearGap(idx, a, r_b * phi_b, [[0.0], [1.0]]),
-                      penalty(p.penalty_N_m, a, idx), Friction(p.spline_mu, p.friction_eps_m_s)))
+                      penalty(p.penalty_N_m, a, idx),
+                      friction(p, p.spline_mu, p.penalty_N_m, [0.0, 1.0], idx, minv)))
     # -- tooth rows: sleeve on the blocker chamfers and on the dog chamfers ----------------------
     beta = p.chamfer_angle_rad
     sleeve_tooth = roof_tooth(p.sleeve_apex_x_m, 0.0, p.sleeve_tooth_m,
@@ -179,21 +204,25 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     idx = [ix["x_sleeve"], ix["th_sleeve"], ix["x_ring1"], ix["th_ring1"]]
     B = [[1.0, 0.0, -1.0, 0.0], [0.0, r_b, 0.0, -r_b]]
     a_rep = np.array(B).T @ n_dir
+    t_rep = np.array(B).T @ np.array([-n_dir[1], n_dir[0]])     # chamfer tangent
     for name, s_c in (("blocker_neg", -0.5 * pitch), ("blocker_pos", 0.5 * pitch)):
         tooth = roof_tooth(p.ring_apex_x_m, s_c, p.ring_tooth_m, p.ring_tooth_length_m,
                            beta, -1)
         geo = ConvexPolygons(idx, B, [0.0, 0.0], tooth, sleeve_tooth)
         b.add(Contact(name, geo, per_tooth(penalty(p.penalty_N_m, a_rep, idx), p.n_teeth),
-                      Friction(p.chamfer_mu, p.friction_eps_m_s), count=p.n_teeth))
+                      friction(p, p.chamfer_mu, p.penalty_N_m, t_rep, idx, minv),
+                      count=p.n_teeth))
     idx = [ix["x_sleeve"], ix["th_sleeve"], ix["th_output"]]
     B = [[1.0, 0.0, 0.0], [0.0, r_b, -r_b]]
     a_rep = np.array(B).T @ n_dir
+    t_rep = np.array(B).T @ np.array([-n_dir[1], n_dir[0]])
     for name, s_c in (("dog_a", -0.5 * pitch), ("dog_b", 0.5 * pitch), ("dog_c", 1.5 * pitch)):
         tooth = roof_tooth(p.dog_apex_x_m, s_c, p.dog_tooth_m, p.dog_tooth_length_m, beta, -1)
         geo = ConvexPolygons(idx, B, [0.0, -r_b * p.dog_start_rad], tooth, sleeve_tooth,
                              period=pitch)
         b.add(Contact(name, geo, per_tooth(penalty(p.penalty_N_m, a_rep, idx), p.n_teeth),
-                      Friction(p.chamfer_mu, p.friction_eps_m_s), count=p.n_teeth))
+                      friction(p, p.chamfer_mu, p.penalty_N_m, t_rep, idx, minv),
+                      count=p.n_teeth))
     # -- cones ---------------------------------------------------------------------------------
     for k in range(1, p.n_cones + 1):
         _add_cone(b, p, k, ix, minv, None if cone_laws is None else cone_laws[k - 1])
@@ -247,7 +276,10 @@ def _add_cone(b: SystemBuilder, p: MechanismParameters, k: int, ix, minv, law) -
         w[pos[i], 1] = -s / math.cos(alpha)          # generatrix slip of ring k rel. k+1
     for i, s in rot.items():
         w[pos[i], 0] = s * R                          # circumferential slip at R
-    fr = Friction(p.mu, p.friction_eps_m_s)
+    # normal stiffness of the face: axial stiffness / sin^2(alpha) (N = F / sin, normal
+    # approach = axial approach x sin)
+    k_axial = p.cone_penalty_N_m if law is None else law.axial_stiffness_N_m
+    fr = friction(p, p.mu, k_axial / math.sin(alpha) ** 2, w, idx, minv)
     if law is None:
         r_c, alpha_n, touch = rigid_contact(R, alpha, p.face_width_m, p.tolerance,
                                             p.tolerance_rad)

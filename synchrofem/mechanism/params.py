@@ -34,6 +34,7 @@ from synchrofem.units import RPM_TO_RAD_S
 
 BODIES = ("rigid", "flexible")
 TOLERANCES = ("nominal", "CBRmin-Ringmax", "CBRmax-Ringmin")
+FRICTION_LAWS = ("elastic-plastic", "regularized")
 STEEL_DENSITY_KEY = "steel"
 POINT_BALL_M = 2e-5
 
@@ -112,6 +113,8 @@ class MechanismParameters:
     ball_stiffness_N_m: float
     contact_damping_ratio: float
     friction_eps_m_s: float
+    tangential_stiffness_ratio: float
+    friction_law: str = "elastic-plastic"
     # model
     bodies: str = "rigid"
     symmetric_struts: bool = True
@@ -149,6 +152,9 @@ class MechanismParameters:
 def validate(p: MechanismParameters) -> MechanismParameters:
     if p.bodies not in BODIES:
         raise InputError("bodies", f"must be one of {BODIES}, got {p.bodies!r}")
+    if p.friction_law not in FRICTION_LAWS:
+        raise InputError("friction_law", f"must be one of {FRICTION_LAWS}, got "
+                         f"{p.friction_law!r}")
     if p.tolerance not in TOLERANCES:
         raise InputError("tolerance", f"must be one of {TOLERANCES}, got {p.tolerance!r}")
     if not 0.0 < p.chamfer_angle_rad < math.pi / 2:
@@ -161,7 +167,8 @@ def validate(p: MechanismParameters) -> MechanismParameters:
                          f"{math.degrees(p.detent_ramp_angle_rad):.4g}")
     for name in ("fork_mass_kg", "sleeve_mass_kg", "strut_mass_kg", "ball_mass_kg",
                  "penalty_N_m", "cone_penalty_N_m", "ball_stiffness_N_m", "friction_eps_m_s",
-                 "fork_stiffness_N_m", "t_max_s", "pitch_radius_m"):
+                 "fork_stiffness_N_m", "t_max_s", "pitch_radius_m",
+                 "tangential_stiffness_ratio"):
         require_positive(name, getattr(p, name))
     for name in ("cone_gap_m", "strut_lug_gap_m", "fork_clearance_m", "spline_backlash_m"):
         if getattr(p, name) < 0:
@@ -264,7 +271,8 @@ def from_catalog(synchronizer: str = "SC-74", *, bodies: str = "rigid",
         penalty_N_m=a("contact_penalty_stiffness"), cone_penalty_N_m=a("cone_penalty_stiffness"),
         ball_stiffness_N_m=a("detent_ball_contact_stiffness"),
         contact_damping_ratio=a("contact_damping_ratio"),
-        friction_eps_m_s=a("friction_velocity_scale"), bodies=bodies,
+        friction_eps_m_s=a("friction_velocity_scale"),
+        tangential_stiffness_ratio=a("tangential_stiffness_ratio"), bodies=bodies,
         info={"lug_width_m": lugs.width_m, "slot_width_m": hub.slot_width_m,
               "fork_groove_width_m": a("fork_groove_width"),
               "sleeve_width_m": L.sleeve_width})

@@ -36,12 +36,31 @@ from synchrofem.units import RPM_TO_RAD_S
 MAX_SERIES = 4000
 RA_THRESHOLD = 0.05
 FORK_CONTACTS = ("fork_front", "fork_rear")
+# restarts at contact events: every one switches the friction modes of the elastic-plastic
+# law exactly there (past the limit the modes follow the gaps and a sliding contact touching
+# down is a discontinuity inside a step)
+MAX_RESTARTS = 20000
 
 
-def _element_force(el, t, q, v, n) -> np.ndarray:
+def _element_force(el, t, q, v, n, z=None) -> np.ndarray:
+    """Generalized force of element ``el`` at (t, q, v); ``z`` its elastic-plastic friction
+    state (None: an element without one)."""
     acc = Accumulator(f=np.zeros(n))
-    el.apply(t, q, v, acc)
+    if z is None or not len(z):
+        el.apply(t, q, v, acc)
+        return acc.f
+    acc.z, acc.zdot = np.asarray(z, float), np.zeros(len(z))
+    el.apply(t, q, v, acc, slice(0, len(z)))
     return acc.f
+
+
+def element_force(system, trajectory, name: str, j: int) -> np.ndarray:
+    """Generalized force of element ``name`` at sample ``j`` of ``trajectory``."""
+    i = [e.name for e in system.elements].index(name)
+    zs = system.friction_slot_map.get(i)
+    z = None if zs is None else trajectory.z[zs, j]
+    return _element_force(system.elements[i], trajectory.t[j], trajectory.q[:, j],
+                          trajectory.v[:, j], system.n, z)
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,11 +145,14 @@ class MechanismResult:
         cone_f = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
         cone_m = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
         i_out = sys.index("th_output")
-        for el in sys.elements:
+        slots = sys.friction_slot_map
+        for i_el, el in enumerate(sys.elements):
             if not hasattr(el, "geometry"):
                 continue
+            zs = slots.get(i_el)
             for c in range(len(t)):
-                f = _element_force(el, t[c], q[:, c], v[:, c], n)
+                f = _element_force(el, t[c], q[:, c], v[:, c], n,
+                                   None if zs is None else tr.z[zs, j[c]])
                 if el.name in FORK_CONTACTS:
                     f_app[c] += f[sys.index("x_sleeve")]
                     continue
@@ -211,7 +233,7 @@ class MechanismResult:
 
 
 def run(p: MechanismParameters, cone_laws=None, *, rtol: float = 1e-5,
-        max_events: int = 400) -> MechanismResult:
+        max_events: int = MAX_RESTARTS) -> MechanismResult:
     """Simulate one shift from neutral to the end stop (or ``p.t_max_s``)."""
     w0, c0 = time.perf_counter(), time.process_time()
     sys = build(p, cone_laws)

@@ -16,7 +16,13 @@ external work).
   tooth count); ``friction_scale(p)`` (default 1) lets a condensed law put the normal-force
   resultant (int p dA) apart from the force along a (e.g. the axial force of a cone:
   int p dA = F_axial / sin(alpha) for a rigid cone). ``arm(p)`` (default 1) multiplies the
-  first tangent column (a pressure-field effective radius).
+  first tangent column (a pressure-field effective radius). With an elastic-plastic
+  :class:`~.laws.Friction` (``stiffness_N_m`` set) the friction force is
+  T = -(k_t z + c_t v_t) of the law's state z (:func:`~.laws.elastic_plastic`), an integrated
+  state the system allots to the contact (:attr:`Contact.tangent_dim` components, slice ``zs``
+  of :class:`Accumulator` ``z``); while the contact is open (or carries no normal force) z
+  relaxes to zero at the rate 1/tau. Stored energy k_t |z|^2 / 2 (:meth:`Contact.
+  tangential_energy`), dissipated power -T . v_t - d/dt(k_t |z|^2 / 2).
 
 The energy balance these terms close: d/dt (T + V) = P_ext - D, with T = v^T M v / 2 and V
 the sum of the stored energies (:mod:`.integrate` integrates P_ext and D with the motion).
@@ -24,11 +30,13 @@ the sum of the stored energies (:mod:`.integrate` integrates P_ext and D with th
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
-from synchrofem.multibody.laws import Friction, friction_factor, normal_force
+from synchrofem.multibody.laws import Friction, elastic_plastic, friction_factor, normal_force
 
 
 @dataclass
@@ -41,6 +49,13 @@ class Accumulator:
     external: float = 0.0
     friction: float = 0.0
     damping: float = 0.0
+    # elastic-plastic friction states (all contacts'), their rates and the Jacobian blocks
+    z: np.ndarray | None = None
+    zdot: np.ndarray | None = None
+    df_dz: np.ndarray | None = None      # (n, nz)
+    dz_dq: np.ndarray | None = None      # (nz, n)
+    dz_dv: np.ndarray | None = None      # (nz, n)
+    dz_dz: np.ndarray | None = None      # (nz, nz)
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,41 +152,133 @@ class Contact:
             wv[:, 0] *= self.arm(-g)
         return g, pdot, n, wv.T @ v[idx]
 
-    def apply(self, t, q, v, acc: Accumulator) -> None:
+    @property
+    def tangent_dim(self) -> int:
+        """Number of elastic-plastic friction states (0: none, or regularized friction)."""
+        if self.friction is None or not self.friction.elastic_plastic:
+            return 0
+        q = np.zeros(int(np.max(self.geometry.idx)) + 1)
+        return int(self.geometry.evaluate(q)[2].shape[1])
+
+    def tangential_energy(self, z: np.ndarray) -> float:
+        """k_t |z|^2 / 2 of the contact's elastic tangential displacement z."""
+        return 0.5 * self.friction.stiffness_N_m * float(z @ z) if len(z) else 0.0
+
+    @cached_property
+    def _ix(self):
+        idx = self.geometry.idx
+        return np.ix_(idx, idx)
+
+    def relax(self, acc: Accumulator, zs: slice) -> None:
+        """Open contact: z' = -z / tau, D = k_t |z|^2 / tau (no force)."""
+        tau = self.friction.relaxation_s
+        if acc.dz_dz is not None:
+            acc.dz_dz[zs, zs] -= np.eye(zs.stop - zs.start) / tau
+        z = acc.z[zs]
+        if not z.any():                  # z' = 0 (zdot starts at zero)
+            return
+        acc.zdot[zs] = -z / tau
+        acc.friction += self.friction.stiffness_N_m * float(z @ z) / tau
+
+    def apply(self, t, q, v, acc: Accumulator, zs: slice | None = None,
+              closed: bool | None = None) -> None:
+        """Add the contact's forces at (t, q, v). ``zs``: its slice of the elastic-plastic
+        friction states; ``closed``: the friction mode of the integration segment (the
+        integrator switches it at the located gap events, so that z' is smooth within a
+        segment; None: from the sign of the gap). Open: z relaxes, no friction force; closed:
+        the elastic-plastic law, with N = 0 while the gap is not yet (or no longer) shut."""
         g, a, w = self.geometry.evaluate(q)
-        if g >= 0.0:
+        if closed is None:
+            closed = g < 0.0
+        if zs is None and self.friction is not None and self.friction.elastic_plastic:
+            raise ValueError(f"contact {self.name!r}: an elastic-plastic friction law needs its "
+                             "state slice zs")
+        if zs is not None and not closed:
+            self.relax(acc, zs)
+            zs = None
+            fric = False
+        else:
+            fric = self.friction is not None and w.shape[1] > 0 and self.friction.mu > 0.0
+        if g >= 0.0 and zs is None:
             return
         idx = self.geometry.idx
-        p = -g
+        p = max(-g, 0.0)
         vl = v[idx]
-        pdot = -float(a @ vl)
-        n1, dn_dp, dn_dpdot, diss = normal_force(self.law, p, pdot)
-        c = self.count
-        N = c * n1
-        acc.f[idx] += a * N
-        acc.damping += c * diss
         jac = acc.dq is not None
-        if jac:
-            ix = np.ix_(idx, idx)
-            acc.dq[ix] -= c * dn_dp * np.outer(a, a)
-            acc.dv[ix] -= c * dn_dpdot * np.outer(a, a)
-        if self.friction is None or not w.shape[1] or N == 0.0:
+        ix = self._ix
+        c = self.count
+        N = dn_dp = dn_dpdot = 0.0
+        if g < 0.0:
+            pdot = -float(a @ vl)
+            n1, dn_dp, dn_dpdot, diss = normal_force(self.law, p, pdot)
+            N = c * n1
+            acc.f[idx] += a * N
+            acc.damping += c * diss
+            if jac:
+                acc.dq[ix] -= c * dn_dp * np.outer(a, a)
+                acc.dv[ix] -= c * dn_dpdot * np.outer(a, a)
+        if not fric or (zs is None and N == 0.0):
+            if zs is not None:              # closed mode, frictionless: z relaxes
+                self.relax(acc, zs)
             return
         arm = self.arm(p)
         if arm != 1.0:
             w = w.copy()
             w[:, 0] *= arm
-        mu_n = self.friction.mu * N * self.friction_scale(p)
+        fs = self.friction_scale(p)
+        mu_n = self.friction.mu * N * fs
         vt = w.T @ vl
+        if zs is not None:
+            self._elastic_plastic(acc, zs, idx, w, vt, mu_n,
+                                  self.friction.mu * c * fs * dn_dp * a,
+                                  self.friction.mu * c * fs * dn_dpdot * a, jac)
+            return
         phi, dphi = friction_factor(vt, self.friction.eps_m_s, jac)
         acc.f[idx] -= mu_n * (w @ phi)
         acc.friction += mu_n * float(phi @ vt)
         if jac:
             acc.dv[ix] -= mu_n * (w @ dphi @ w.T)
-            scale = self.friction.mu * c * self.friction_scale(p)
+            scale = self.friction.mu * c * fs
             wphi = w @ phi
             acc.dq[ix] += scale * dn_dp * np.outer(wphi, a)
             acc.dv[ix] += scale * dn_dpdot * np.outer(wphi, a)
+
+    def _elastic_plastic(self, acc, zs, idx, w, vt, mu_n, dmun_dp_a, dmun_dpdot_a, jac):
+        """T = -(k_t z + c_t v_t) along w, capped at |T| <= mu N; d(mu N)/dq = -dmun_dp_a,
+        d(mu N)/dv = -dmun_dpdot_a (p = -g, dp/dq = -a)."""
+        fr = self.friction
+        kt, ct = fr.stiffness_N_m, fr.damping_Ns_m
+        z = acc.z[zs]
+        pr = elastic_plastic(z, vt, mu_n / kt, fr.relaxation_s, jac)
+        T = -(kt * z + ct * vt)
+        size = math.sqrt(float(T @ T))
+        capped = size > mu_n
+        if capped:
+            u = T / size if size > 0.0 else np.zeros(len(z))
+            T = mu_n * u
+        acc.f[idx] += w @ T
+        acc.zdot[zs] = pr.zdot
+        # D = -T . v_t - d/dt (k_t |z|^2 / 2)
+        acc.friction += -float(T @ vt) - kt * float(z @ pr.zdot)
+        if not jac:
+            return
+        k = len(z)
+        cols = np.arange(zs.start, zs.stop)
+        gq, gv = -dmun_dp_a, -dmun_dpdot_a           # d(mu N)/dq, d(mu N)/dv (local)
+        a_z = -kt * np.eye(k)                         # d T / dz, d T / dv_t, d T / d(mu N)
+        a_v = -ct * np.eye(k)
+        a_m = np.zeros(k)
+        if capped:
+            proj = (mu_n / size) * (np.eye(k) - np.outer(u, u)) if size > 0.0 else \
+                np.zeros((k, k))
+            a_z, a_v, a_m = proj @ a_z, proj @ a_v, u
+        ix = self._ix
+        acc.dv[ix] += w @ a_v @ w.T + np.outer(w @ a_m, gv)
+        acc.dq[ix] += np.outer(w @ a_m, gq)
+        acc.df_dz[np.ix_(idx, cols)] += w @ a_z
+        acc.dz_dq[np.ix_(cols, idx)] += np.outer(pr.dzmax / kt, gq)
+        acc.dz_dv[np.ix_(cols, idx)] += pr.dv @ w.T + np.outer(pr.dzmax / kt, gv)
+        acc.dz_dz[np.ix_(cols, cols)] += pr.dz
 
     def energy(self, q) -> float:
         g, _, _ = self.geometry.evaluate(q)

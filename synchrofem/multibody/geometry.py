@@ -123,17 +123,24 @@ class ConvexPolygons:
             P[1] = P[1] % self.period
         return P
 
-    def _box_gap(self, P) -> float:
-        """Separation of the bounding boxes (> 0: apart; a lower bound of the distance)."""
+    def _box_gap(self, P) -> tuple[float, np.ndarray]:
+        """Separation of the bounding boxes (> 0: apart; a lower bound of the distance) and
+        the unit normal (from A to B) of the axis along which they are apart."""
         (alo, ahi), (blo, bhi) = self._box_a, self._box_b
-        sep = np.maximum(alo - (bhi + P), (blo + P) - ahi)
-        return float(sep.max())
+        below, above = alo - (bhi + P), (blo + P) - ahi
+        sep = np.maximum(below, above)
+        k = int(np.argmax(sep))
+        n = np.zeros(2)
+        n[k] = 1.0 if above[k] >= below[k] else -1.0
+        return float(sep[k]), n
 
     def evaluate(self, q: np.ndarray):
         P = self.position(q)
-        box = self._box_gap(P)
+        box, n_box = self._box_gap(P)
         if box > 0.0:
-            return box, self.B_loc.T @ np.array([1.0, 0.0]), np.zeros((len(self.idx), 1))
+            # apart along a box axis: that axis is the normal (continuous with the polygons'
+            # own normal where an axis-parallel face touches first, e.g. a tooth flank)
+            return box, self.B_loc.T @ n_box, (self.B_loc.T @ _rot90(n_box))[:, None]
         o1, o2 = self._overlaps(P)
         o = np.minimum(o1, o2)
         k = int(np.argmin(o))

@@ -2,21 +2,29 @@
 
 The first-order system integrated is
 
-    q' = v,   v' = M^-1 (f(t, q, v) - K q - C v),
+    q' = v,   v' = M^-1 (f(t, q, v, z) - K q - C v),
     W_ext' = P_ext,   D_fric' = P_fric,   D_damp' = P_damp,   D_struct' = v^T C v,
+    z' = (elastic-plastic friction laws, :func:`.laws.elastic_plastic`),
+
+state y = (q, v, the four energy terms, z), z the elastic tangential displacements of the
+contacts with an elastic-plastic friction law (:attr:`System.friction_slots`),
 
 with the powers of :mod:`.elements`. Integrator: ``scipy.integrate.solve_ivp`` with the
 stiff, L-stable Radau IIA (order 5) method and the analytic Jacobian of the forces (the
 geometric derivatives of the contact normals are left out: they only slow Newton down).
 Every gap of a contact element is an event function: a contact that closes or opens ends the
 segment at the located instant (root of the dense output) and the integration restarts there,
-so no step straddles a kink of a force law; after an event the same gap is watched only for
+so no step straddles a kink of a force law; every restart also sets the friction mode of
+each elastic-plastic contact (closed: its law; open: z relaxes, no force) from the contact
+states, so that z' is smooth within a segment; after an event the same gap is watched only for
 the opposite crossing (no spurious re-trigger at the restart point), an opening at a small
 positive gap (``hysteresis_m``: touch-down chatter does not restart the integration). Past
-``max_events`` restarts the gaps are still located and recorded, without restarting.
+``max_events`` restarts the gaps are still located and recorded, without restarting (the
+friction modes then follow the gaps' signs).
 
 Energy balance (:attr:`Trajectory.energy`): with the kinetic energy T = v^T M v / 2 and the
-stored energy V (elastic coordinates, springs, contact penalties),
+stored energy V (elastic coordinates, springs, contact penalties, tangential springs
+k_t |z|^2 / 2),
 
     residual(t) = T + V - (T0 + V0) - W_ext + D_fric + D_damp + D_struct,
 
@@ -39,47 +47,78 @@ from synchrofem.multibody.system import System
 
 ENERGY_STATES = ("external_work_J", "friction_dissipation_J", "contact_damping_J",
                  "structural_damping_J")
+N_ENERGY = len(ENERGY_STATES)
+Z_ATOL_M = 1e-10        # absolute tolerance of the elastic tangential displacements
 
 
-def _rhs(sys: System, t, y, jac=False):
+def _rhs(sys: System, t, y, jac=False, closed=None):
     n = sys.n
+    nz = sys.n_friction_states
     q, v = y[:n], y[n:2 * n]
     acc = Accumulator(f=-(sys.K @ q) - sys.C @ v if sys.has_elastic else np.zeros(n))
+    if nz:
+        acc.z = y[2 * n + N_ENERGY:]
+        acc.zdot = np.zeros(nz)
     if jac:
         acc.dq = -sys.K.copy()
         acc.dv = -sys.C.copy()
+        if nz:
+            acc.df_dz = np.zeros((n, nz))
+            acc.dz_dq = np.zeros((nz, n))
+            acc.dz_dv = np.zeros((nz, n))
+            acc.dz_dz = np.zeros((nz, nz))
     pos, A, g0 = sys.linear_gaps
     skip = set(pos[(A @ q + g0) >= 0.0].tolist()) if len(pos) else set()
+    slots = sys.friction_slot_map
     for i, e in enumerate(sys.elements):
-        if i not in skip:
-            e.apply(t, q, v, acc)
+        zs = slots.get(i)
+        if zs is None:
+            if i not in skip:
+                e.apply(t, q, v, acc)
+            continue
+        mode = None if closed is None else i in closed
+        if i in skip and not mode:
+            e.relax(acc, zs)
+        else:
+            e.apply(t, q, v, acc, zs, mode)
     return acc
 
 
-def rhs(sys: System, t, y) -> np.ndarray:
+def rhs(sys: System, t, y, closed=None) -> np.ndarray:
+    """dy/dt; ``closed``: element positions whose friction law is in the closed mode
+    (None: every contact whose gap is shut)."""
     n = sys.n
     v = y[n:2 * n]
-    acc = _rhs(sys, t, y)
+    acc = _rhs(sys, t, y, closed=closed)
     dy = np.empty_like(y)
     dy[:n] = v
     dy[n:2 * n] = sys.M_inv @ acc.f
-    dy[2 * n:] = (acc.external, acc.friction, acc.damping, float(v @ sys.C @ v))
+    dy[2 * n:2 * n + N_ENERGY] = (acc.external, acc.friction, acc.damping,
+                                  float(v @ sys.C @ v))
+    if acc.zdot is not None:
+        dy[2 * n + N_ENERGY:] = acc.zdot
     return dy
 
 
-def jacobian(sys: System, t, y) -> np.ndarray:
+def jacobian(sys: System, t, y, closed=None) -> np.ndarray:
     n = sys.n
-    acc = _rhs(sys, t, y, jac=True)
+    acc = _rhs(sys, t, y, jac=True, closed=closed)
     J = np.zeros((len(y), len(y)))
     J[:n, n:2 * n] = np.eye(n)
     J[n:2 * n, :n] = sys.M_inv @ acc.dq
     J[n:2 * n, n:2 * n] = sys.M_inv @ acc.dv
+    if acc.zdot is not None:
+        z0 = 2 * n + N_ENERGY
+        J[n:2 * n, z0:] = sys.M_inv @ acc.df_dz
+        J[z0:, :n] = acc.dz_dq
+        J[z0:, n:2 * n] = acc.dz_dv
+        J[z0:, z0:] = acc.dz_dz
     return J
 
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
-    """Solver samples ``t`` (m,), states ``y`` (2n + 4, m); ``events`` (time, element,
+    """Solver samples ``t`` (m,), states ``y`` (2n + 4 + nz, m); ``events`` (time, element,
     "closed" | "opened") in order; ``stopped`` the name of the stop condition that ended the
     run (or "t_end")."""
 
@@ -98,6 +137,11 @@ class Trajectory:
     def v(self) -> np.ndarray:
         return self.y[self.system.n:2 * self.system.n]
 
+    @property
+    def z(self) -> np.ndarray:
+        """Elastic tangential displacements of the elastic-plastic friction laws (nz, m)."""
+        return self.y[2 * self.system.n + N_ENERGY:]
+
     def coordinate(self, name: str) -> np.ndarray:
         return self.q[self.system.index(name)]
 
@@ -109,6 +153,9 @@ class Trajectory:
         s = self.system
         kin = np.array([s.kinetic_energy(self.v[:, j]) for j in range(len(self.t))])
         sto = np.array([s.stored_energy(self.q[:, j]) for j in range(len(self.t))])
+        if s.n_friction_states:
+            sto = sto + np.array([s.tangential_energy(self.z[:, j])
+                                  for j in range(len(self.t))])
         e = {k: self.y[2 * s.n + i] for i, k in enumerate(ENERGY_STATES)}
         out = {"kinetic_J": kin, "stored_J": sto, **e}
         out["residual_J"] = (kin + sto - kin[0] - sto[0] - e["external_work_J"]
@@ -160,11 +207,16 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
     n = sys.n
     if not t_end > 0:
         raise InputError("t_end", f"must be > 0, got {t_end!r}")
-    y = np.concatenate([np.asarray(q0, float), np.asarray(v0, float), np.zeros(4)])
-    if len(y) != 2 * n + 4:
+    nz = sys.n_friction_states
+    y = np.concatenate([np.asarray(q0, float), np.asarray(v0, float), np.zeros(N_ENERGY),
+                        np.zeros(nz)])
+    if len(y) != 2 * n + N_ENERGY + nz:
         raise InputError("q0", f"needs {n} coordinates and {n} velocities")
     if atol is None:
-        atol = np.concatenate([np.full(n, 1e-8), np.full(n, 1e-5), np.full(4, 1e-5)])
+        atol = np.concatenate([np.full(n, 1e-8), np.full(n, 1e-5), np.full(N_ENERGY, 1e-5),
+                               np.full(nz, Z_ATOL_M)])
+    elif np.ndim(atol) and len(atol) == 2 * n + N_ENERGY and nz:
+        atol = np.concatenate([atol, np.full(nz, Z_ATOL_M)])
     contacts = [e for e in sys.elements if isinstance(e, Contact)]
     t = 0.0
     ts, ys, events = [np.array([0.0])], [y[:, None]], []
@@ -177,23 +229,31 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
         f.terminal, f.direction = True, direction
         stop_funcs.append((name, f))
 
+    position = {id(e): i for i, e in enumerate(sys.elements)}
+
     def watch(yy, fired=None, closed=None):
-        """Closed contacts watch for opening at +hysteresis, open ones for closing at 0."""
-        out = []
+        """Closed contacts watch for opening at +hysteresis, open ones for closing at 0;
+        also the set of closed contacts (the friction modes of the segment)."""
+        out, shut_set = [], set()
         for e in contacts:
             shut = closed if e is fired else e.geometry.evaluate(yy[:n])[0] < 0
             out.append(_gap_event(e, n, 1.0 if shut else -1.0, hysteresis_m if shut else 0.0))
-        return out
+            if shut:
+                shut_set.add(position[id(e)])
+        return out, frozenset(shut_set)
 
-    ev = watch(y)
+    ev, modes = watch(y)
     h0 = first_step
     while t < t_end:
         restart = restarts < max_events
         for f, e in zip(ev, contacts):
             f.terminal = restart or e.name in stop_contacts
         funcs = ev + [f for _, f in stop_funcs]
-        sol = solve_ivp(lambda tt, yy: rhs(sys, tt, yy), (t, t_end), y, method=method,
-                        jac=lambda tt, yy: jacobian(sys, tt, yy), rtol=rtol, atol=atol,
+        # past max_events the gaps no longer restart the integration: the friction modes
+        # then follow the gaps' signs
+        seg = modes if restart else None
+        sol = solve_ivp(lambda tt, yy: rhs(sys, tt, yy, seg), (t, t_end), y, method=method,
+                        jac=lambda tt, yy: jacobian(sys, tt, yy, seg), rtol=rtol, atol=atol,
                         max_step=max_step, events=funcs, first_step=h0)
         nfev += sol.nfev
         njev += sol.njev
@@ -224,7 +284,7 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
             t = t_hit
             break
         y = sol.y_events[i_hit][-1].copy()
-        ev = watch(y, contacts[i_hit], closing)
+        ev, modes = watch(y, contacts[i_hit], closing)
         # restart with the step the solver last took (not from a tiny initial step)
         if len(sol.t) > 2:
             h0 = min(max(float(sol.t[-2] - sol.t[-3]), 1e-9), 0.5 * (t_end - t_hit))

@@ -35,6 +35,33 @@ stick region. The dissipated power mu N |v|^2 / sqrt(|v|^2 + eps^2) is >= 0. As 
 law tends to the set-valued Coulomb law; the error of a stick phase is O(eps) (creep speed
 v ~ eps F_t / (mu N)), of a slip phase O(eps^2 / v^2) (tests/test_multibody.py measures the
 order).
+
+Elastic-plastic friction (:func:`elastic_plastic`, the default of the mechanism model): a
+tangential spring k_t with a Coulomb slip limit (the tangential-displacement law of DEM and
+soft-contact codes), written as an ODE for the elastic tangential displacement z (a k-vector
+in the slip coordinates, an integrated state):
+
+    T = -(k_t z + c_t v_t)   capped at |T| <= mu N (T -> mu N T / |T| beyond),
+    z' = v_t - lambda n,   n = z / |z|,   lambda = max(0, |z| - z_max) / tau,
+    z_max = mu N / k_t.
+
+Stick, |z| < z_max: z' = v_t, T = -k_t z - c_t v_t exactly; a stuck force stays as long as
+the bodies do not move (no creep, unlike the regularized law). Slip: the part of z beyond
+z_max returns at the rate 1/tau (a viscoplastic return, Perzyna type) while T sits on the
+Coulomb bound; in steady slip |z| = z_max + tau |v_t| and T = -mu N n. The return keeps z'
+continuous in (z, z_max, v_t), also at z = 0 and N = 0 (a sliding contact touching down
+starts with z = 0 and z' = v_t), which an implicit integrator needs; the cap keeps the
+force on the bound. c_t v_t damps the tangential vibration of a stuck contact (a
+Kelvin-Voigt tangential contact; in slip the cap removes it: T = mu N exactly). Stored
+energy k_t |z|^2 / 2 (its excess over k_t z_max^2 / 2 in steady slip is
+k_t tau |v| (2 z_max + tau |v|) / 2, released when the slip stops); the power the law takes
+from the bodies is -T . v_t, so the dissipated power is
+
+    D = -T . v_t - k_t z . z'    (= mu N |v_t| in steady slip, c_t |v_t|^2 in stick).
+
+As k_t -> infinity (z_max -> 0) the law tends to the set-valued Coulomb law: stick with no
+elastic slip, slip at mu N; tests/test_multibody.py checks the stick (displacement F / k_t),
+the slide (closed form) and the energy balance.
 """
 
 from __future__ import annotations
@@ -132,10 +159,16 @@ def normal_force(law, p: float, pdot: float) -> tuple[float, float, float, float
 
 @dataclass(frozen=True)
 class Friction:
-    """Regularized Coulomb friction: coefficient ``mu`` and velocity scale ``eps_m_s``."""
+    """Coulomb friction of coefficient ``mu``: regularized on the velocity scale ``eps_m_s``
+    (``stiffness_N_m`` None), or elastic-plastic (:func:`elastic_plastic`) with tangential
+    stiffness ``stiffness_N_m`` (N/m, the whole element), damping ``damping_Ns_m`` on v_t and
+    return time ``relaxation_s`` (tau); ``eps_m_s`` is then unused."""
 
     mu: float
     eps_m_s: float
+    stiffness_N_m: float | None = None
+    damping_Ns_m: float = 0.0
+    relaxation_s: float = 1e-5
 
     def __post_init__(self):
         if self.mu < 0:
@@ -143,6 +176,17 @@ class Friction:
         if not self.eps_m_s > 0:
             raise InputError("eps_m_s", f"friction velocity scale must be > 0, got "
                              f"{self.eps_m_s:g}")
+        if self.stiffness_N_m is not None and not self.stiffness_N_m > 0:
+            raise InputError("stiffness_N_m", f"tangential stiffness must be > 0, got "
+                             f"{self.stiffness_N_m:g}")
+        if self.damping_Ns_m < 0:
+            raise InputError("damping_Ns_m", f"must be >= 0, got {self.damping_Ns_m:g}")
+        if not self.relaxation_s > 0:
+            raise InputError("relaxation_s", f"must be > 0, got {self.relaxation_s:g}")
+
+    @property
+    def elastic_plastic(self) -> bool:
+        return self.stiffness_N_m is not None
 
 
 def friction_factor(v_t: np.ndarray, eps: float, jac: bool = True):
@@ -153,3 +197,39 @@ def friction_factor(v_t: np.ndarray, eps: float, jac: bool = True):
     if not jac:
         return phi, None
     return phi, (np.eye(len(v_t)) - np.outer(phi, phi)) / s
+
+
+@dataclass(frozen=True)
+class PlasticRate:
+    """z' of :func:`elastic_plastic` with the return rate ``lam`` and (``jac``) the
+    derivatives d z'/d z (k x k), d z'/d v_t (k x k), d z'/d z_max (k)."""
+
+    zdot: np.ndarray
+    lam: float
+    dz: np.ndarray | None = None
+    dv: np.ndarray | None = None
+    dzmax: np.ndarray | None = None
+
+
+def elastic_plastic(z: np.ndarray, v_t: np.ndarray, z_max: float, tau_s: float,
+                    jac: bool = True) -> PlasticRate:
+    """Rate of the elastic tangential displacement z (module docstring) at slip velocity v_t
+    and slip limit z_max = mu N / k_t >= 0."""
+    z = np.asarray(z, float)
+    v_t = np.asarray(v_t, float)
+    k = len(z)
+    nz = math.sqrt(float(z @ z))
+    over = nz - z_max
+    if nz == 0.0:          # the limit of z' = v_t - (z - z_max n) / tau at z -> 0
+        dz = -np.eye(k) / tau_s if z_max == 0.0 else np.zeros((k, k))
+        return PlasticRate(v_t.copy(), 0.0, dz, np.eye(k), np.zeros(k))
+    if over <= 0.0:
+        return PlasticRate(v_t.copy(), 0.0, np.zeros((k, k)), np.eye(k), np.zeros(k))
+    n = z / nz
+    lam = over / tau_s
+    zdot = v_t - lam * n
+    if not jac:
+        return PlasticRate(zdot, lam)
+    nn = np.outer(n, n)
+    dz = -nn / tau_s - (lam / nz) * (np.eye(k) - nn)
+    return PlasticRate(zdot, lam, dz, np.eye(k), n / tau_s)

@@ -71,6 +71,30 @@ class System:
         A = np.array(rows) if rows else np.zeros((0, self.n))
         return np.array(pos, np.int64), A, np.array(g0, float)
 
+    @cached_property
+    def friction_slots(self) -> tuple[tuple[int, slice], ...]:
+        """(element position, slice of the elastic-plastic friction states z) of every contact
+        with an elastic-plastic friction law, in element order."""
+        out, k = [], 0
+        for i, e in enumerate(self.elements):
+            d = getattr(e, "tangent_dim", 0)
+            if d:
+                out.append((i, slice(k, k + d)))
+                k += d
+        return tuple(out)
+
+    @cached_property
+    def friction_slot_map(self) -> dict[int, slice]:
+        return dict(self.friction_slots)
+
+    @property
+    def n_friction_states(self) -> int:
+        return self.friction_slots[-1][1].stop if self.friction_slots else 0
+
+    def tangential_energy(self, z: np.ndarray) -> float:
+        """Stored energy k_t |z|^2 / 2 of the elastic-plastic friction states."""
+        return sum(self.elements[i].tangential_energy(z[zs]) for i, zs in self.friction_slots)
+
     def index(self, name: str) -> int:
         try:
             return self.names.index(name)

@@ -1,9 +1,12 @@
 """Study runner ``kind = "mbd"``: the multibody model of the whole mechanism (docs/mbd.md).
 
 Cases (``studies/mbd.toml``): every synchronizer rigid (and flexible where listed), the SC-74
-cone-angle tolerance cases of thesis 4.2.4, and the friction-regularization convergence of
-SC-74. One stored JSON summary + CSV history per finished case (``runs/``, keyed by a hash of
-the parameters and the model version: a rerun skips finished cases), then
+cone-angle tolerance cases of thesis 4.2.4, and the friction convergence of SC-74: t_s of the
+default elastic-plastic law against its tangential stiffness (``tangential_stiffness_ratios``,
+default ``KT_RATIOS`` besides the catalog value) and of the selectable regularized law against
+its velocity scale (``friction_eps_m_s``). One stored JSON summary + CSV history per
+finished case (``runs/``, keyed by a hash of the parameters and the model version: a rerun
+skips finished cases), then
 ``comparison.csv`` (every reported rigid and flexible MBD time of the thesis, the phase model,
 the sub-model), ``tolerance.csv`` (t_s, peak pressure, F_err slope), ``convergence.csv``,
 ``pressure_maps.json`` and ``summary.json``. :func:`figures` draws from those files only.
@@ -53,6 +56,8 @@ def source_version() -> str:
 
 GAPS = ("mesh", "shift")
 FRICTION_EPS_M_S = (1e-8, 1e-1)     # velocity scale of the regularized Coulomb law, m/s
+KT_RATIO = (1e-3, 1e3)              # tangential / normal stiffness of the elastic-plastic law
+KT_RATIOS = (0.3, 3.0, 10.0)        # default convergence cases (+ the catalog value)
 
 
 def _list(choices) -> Field:
@@ -72,18 +77,31 @@ SCHEMA = Schema({
     "friction_eps_m_s": Field(list, unique=True,
                               items=Field(float, low=FRICTION_EPS_M_S[0],
                                           high=FRICTION_EPS_M_S[1], help="m/s")),
+    "tangential_stiffness_ratios": Field(list, unique=True,
+                                         items=Field(float, low=KT_RATIO[0], high=KT_RATIO[1])),
     "submodel_reference": Field(list, unique=True, items=Field(str, choices=catalog.names)),
     "frames": Field(int, low=0, high=MAX_FRAMES, help="ParaView frames of the SC-74 rigid run"),
 })
 
 
-def _label(syn, bodies, tol, eps=None, gaps="mesh") -> str:
-    return (f"{syn}_{bodies}_{tol}" + ("" if eps is None else f"_eps{eps:g}")
-            + ("" if gaps == "mesh" else f"_{gaps}gaps"))
+def _label(syn, bodies, tol, variant=None, gaps="mesh") -> str:
+    tag = "" if variant is None else f"_{variant[0]}{variant[1]:g}"
+    return f"{syn}_{bodies}_{tol}" + tag + ("" if gaps == "mesh" else f"_{gaps}gaps")
+
+
+def _variant_fields(variant) -> dict:
+    """Parameter overrides of a friction-convergence case: ("eps", v) the regularized law at
+    velocity scale v, ("kt", r) the elastic-plastic law at tangential stiffness ratio r."""
+    if variant is None:
+        return {}
+    kind, value = variant
+    if kind == "eps":
+        return {"friction_law": "regularized", "friction_eps_m_s": value}
+    return {"tangential_stiffness_ratio": value}
 
 
 def _cases(config: dict) -> list[tuple]:
-    """(synchronizer, bodies, tolerance, friction eps or None, gaps) of every case."""
+    """(synchronizer, bodies, tolerance, friction variant or None, gaps) of every case."""
     syns = config.get("synchronizers", ["SC-74", "DC-170", "TC-100"])
     cases = []
     for s in syns:
@@ -96,7 +114,9 @@ def _cases(config: dict) -> list[tuple]:
             if (ts, b, t, None, "mesh") not in cases:
                 cases.append((ts, b, t, None, "mesh"))
     for eps in config.get("friction_eps_m_s", []):
-        cases.append((ts, "rigid", "nominal", float(eps), "mesh"))
+        cases.append((ts, "rigid", "nominal", ("eps", float(eps)), "mesh"))
+    for r in config.get("tangential_stiffness_ratios", KT_RATIOS):
+        cases.append((ts, "rigid", "nominal", ("kt", float(r)), "mesh"))
     for s, b, t, _, g in cases:
         if b not in BODIES or t not in TOLERANCES or g not in GAPS:
             raise InputError("cases", f"unknown bodies {b!r}, tolerance {t!r} or gaps {g!r}")
@@ -104,9 +124,8 @@ def _cases(config: dict) -> list[tuple]:
 
 
 def _run_case(case, rundir: Path, frames: int) -> dict:
-    syn, bodies, tol, eps, gaps = case
-    kw = {} if eps is None else {"friction_eps_m_s": eps}
-    p = from_catalog(syn, bodies=bodies, tolerance=tol, **kw)
+    syn, bodies, tol, variant, gaps = case
+    p = from_catalog(syn, bodies=bodies, tolerance=tol, **_variant_fields(variant))
     if gaps == "shift":
         p = shift_gaps(p, shift_params(syn))
     laws = cone_laws(p) if bodies == "flexible" else None
@@ -119,7 +138,8 @@ def _run_case(case, rundir: Path, frames: int) -> dict:
             return old
     r = run_mechanism(p, laws)
     write_columns(csv, r.series)
-    if frames and (syn, bodies, tol, eps, gaps) == ("SC-74", "rigid", "nominal", None, "mesh"):
+    if frames and (syn, bodies, tol, variant, gaps) == ("SC-74", "rigid", "nominal", None,
+                                                         "mesh"):
         write_series(r, rundir / f"{label}_vtk", frames)
     s = r.summary() | {"params_hash": key, "label": label, "dof": dof_report(syn, r.system)}
     atomic_write_json(js, s)      # the summary last: it marks the case finished
@@ -178,14 +198,20 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     write_rows(outdir / "tolerance.csv", ["bodies", "tolerance", "sync_time_s",
                                           "max_contact_pressure_MPa", "f_err_slope_per_s",
                                           "energy_balance_error"], tol_rows)
-    conv = [[eps, r["sync_time_s"]] for (s, b, t, eps, g), r in results.items()
-            if eps is not None]
+    names_of = {"eps": ("regularized", "friction_eps_m_s"),
+                "kt": ("elastic-plastic", "tangential_stiffness_ratio")}
+    conv = [[*names_of[var[0]], var[1], r["sync_time_s"], r["energy_balance_error"]]
+            for (s, b, t, var, g), r in results.items() if var is not None]
     base = results.get((config.get("tolerance_synchronizer", "SC-74"), "rigid", "nominal", None,
                         "mesh"))
     if base is not None:
-        conv.append([from_catalog(base["synchronizer"]).friction_eps_m_s, base["sync_time_s"]])
+        p0 = from_catalog(base["synchronizer"])
+        conv.append([p0.friction_law, "tangential_stiffness_ratio",
+                     p0.tangential_stiffness_ratio, base["sync_time_s"],
+                     base["energy_balance_error"]])
     conv.sort()
-    write_rows(outdir / "convergence.csv", ["friction_eps_m_s", "sync_time_s"], conv)
+    write_rows(outdir / "convergence.csv", ["friction_law", "parameter", "value", "sync_time_s",
+                                            "energy_balance_error"], conv)
     maps = {}
     ts = config.get("tolerance_synchronizer", "SC-74")
     if "flexible" in config.get("tolerance_bodies", []):
@@ -217,7 +243,7 @@ def figures(outdir: Path) -> list[Path]:
     made = []
     tol_cases, tol_fits = {}, {}
     for label, c in summary["cases"].items():
-        if "_eps" in label:
+        if "_eps" in label or "_kt" in label:
             continue
         syn, bodies, tol = label.split("_")[:3]
         s = mplot.read_series(outdir / "runs" / f"{label}.csv")
@@ -225,7 +251,9 @@ def figures(outdir: Path) -> list[Path]:
         ref = summary["reference_models"].get(syn, {})
         if isinstance(ref.get("phase_model_s"), float):
             refs["phase model"] = ref["phase_model_s"]
-        title = f"{syn} {bodies} MBD ({tol}): t_s = {c['sync_time_s']:.3f} s"
+        ts = c.get("sync_time_s")
+        title = (f"{syn} {bodies} MBD ({tol}): "
+                 + (f"t_s = {ts:.3f} s" if ts is not None else f"{c.get('status', 'no t_s')}"))
         made.append(mplot.speeds_and_travel(s, c["phases"], title,
                                             outdir / f"speeds_{label}.png", refs))
         made.append(mplot.energy_balance(s, title + f", residual <= "
