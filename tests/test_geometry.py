@@ -92,11 +92,13 @@ def test_unknown_part_and_state():
 
 
 def test_full_detail_teeth_named_with_the_chamfer_angle(tmp_path, monkeypatch):
-    """Full detail (12 teeth to keep it fast): dog chamfer faces make the catalog angle beta
+    """Full detail (12 teeth to keep it fast; their 2.9 mm deep roofs need more than the
+    catalog's 2 mm of travel to the landing): dog chamfer faces make the catalog angle beta
     with the axis, i.e. their normals have |n_x| = sin(beta); flanks are named too."""
 
     monkeypatch.setattr(mesh, "MESH_DIR", tmp_path)
-    syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 12})
+    syn = with_values(catalog.load("SC-74"), {"sleeve_teeth": 12,
+                                              "sleeve_ring_chamfer_gap": 4e-3})
     res = mesh.part_mesh(syn, "clutch_body", detail="full", size_m=5e-3)
     fd = res.mesh.field_data
     assert "surf:clutch_body:dog_flanks" in fd

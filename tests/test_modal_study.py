@@ -4,6 +4,7 @@ the axisym-vs-full detail comparison and its 5 % rule, the case list."""
 from __future__ import annotations
 
 import os
+import signal
 
 import meshio
 import numpy as np
@@ -83,6 +84,7 @@ def test_premesh_reports_a_failed_mesh_in_one_line_without_a_traceback(monkeypat
     monkeypatch.setattr(modal.meshes, "part_mesh", bad_quality)
     why = modal.premesh("DC-170", "sleeve", None, 0.008)
     assert why.startswith("meshing DC-170 sleeve (axisym) at 8 mm: ") and "SICN 0.01" in why
-    monkeypatch.setattr(modal.meshes, "part_mesh", lambda *a, **k: os.abort())
-    assert modal.premesh("DC-170", "sleeve", None, 0.008).endswith("failed (exit code -6)")
+    monkeypatch.setattr(modal.meshes, "part_mesh",
+                        lambda *a, **k: os.kill(os.getpid(), signal.SIGKILL))
+    assert modal.premesh("DC-170", "sleeve", None, 0.008).endswith("failed (exit code -9)")
     assert "Traceback" not in capfd.readouterr().err

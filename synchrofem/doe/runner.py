@@ -23,6 +23,7 @@ import signal
 import traceback
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -168,12 +169,17 @@ def _stop_workers(ex: ProcessPoolExecutor) -> None:
     ex.shutdown(wait=True)
 
 
-def _run_processes(todo, simulator, workers, done):
+def map_processes(fn, todo, workers: int, done) -> None:
+    """``fn(item)`` for every ``(key, item)`` of ``todo`` in ``workers`` processes, calling
+    ``done(key, item, result)`` in this process as each one finishes (so the caller stores it
+    at once: a killed sweep keeps what had finished). An interrupt or an error terminates the
+    workers now (:func:`_stop_workers`) and is raised here. ``fn`` must be picklable (a
+    module-level function or a ``functools.partial`` of one)."""
     ex = ProcessPoolExecutor(max_workers=workers, initializer=_worker_init)
     try:
         old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:   # the workers are forked by the first submit: without SIGINT, see _worker_init
-            futs = {ex.submit(_evaluate, simulator, x): (k, x) for k, x in todo}
+            futs = {ex.submit(fn, x): (k, x) for k, x in todo}
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)
         pending = set(futs)
@@ -186,6 +192,10 @@ def _run_processes(todo, simulator, workers, done):
         _stop_workers(ex)
         raise
     ex.shutdown(wait=True)
+
+
+def _run_processes(todo, simulator, workers, done):
+    map_processes(partial(_evaluate, simulator), todo, workers, done)
 
 
 def _dask_client(scheduler, workers):

@@ -135,6 +135,11 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     def penalty(k, a, idx, z=zeta):
         return Penalty(k, _damping(z, k, a, idx, minv))
 
+    def landing(k, m):
+        return Penalty(k, 2.0 * zeta * math.sqrt(k * m))
+
+    m_land, m_lug = landing_masses(p)
+
     # -- fork ----------------------------------------------------------------------------------
     b.add(Actuator("fork_force", np.array([ix["x_fork"]]), np.array([1.0]), fork_force(p)))
     half = 0.5 * p.fork_clearance_m
@@ -185,7 +190,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         a = np.array([-sign * p.lug_radius_m, 0.0])
         b.add(Contact(name, LinearGap(idx, a, p.lug_radius_m * p.lug_window_rad,
                                       [[0.0], [1.0]]),
-                      penalty(p.penalty_N_m, a, idx),
+                      landing(p.penalty_N_m, m_lug),
                       friction(p, p.lug_mu, p.penalty_N_m, [0.0, 1.0], idx, minv)))
     r_b = p.pitch_radius_m
     phi_b = 0.5 * p.spline_backlash_m / r_b
@@ -209,7 +214,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         tooth = roof_tooth(p.ring_apex_x_m, s_c, p.ring_tooth_m, p.ring_tooth_length_m,
                            beta, -1)
         geo = ConvexPolygons(idx, B, [0.0, 0.0], tooth, sleeve_tooth)
-        b.add(Contact(name, geo, per_tooth(penalty(p.penalty_N_m, a_rep, idx), p.n_teeth),
+        b.add(Contact(name, geo, per_tooth(landing(p.penalty_N_m, m_land), p.n_teeth),
                       friction(p, p.chamfer_mu, p.penalty_N_m, t_rep, idx, minv),
                       count=p.n_teeth))
     idx = [ix["x_sleeve"], ix["th_sleeve"], ix["th_output"]]
@@ -225,7 +230,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
                       count=p.n_teeth))
     # -- cones ---------------------------------------------------------------------------------
     for k in range(1, p.n_cones + 1):
-        _add_cone(b, p, k, ix, minv, None if cone_laws is None else cone_laws[k - 1])
+        _add_cone(b, p, k, ix, minv, m_land, None if cone_laws is None else cone_laws[k - 1])
     # -- end stop and drag -----------------------------------------------------------------------
     idx = [ix["x_sleeve"]]
     a = np.array([-1.0])
@@ -234,6 +239,27 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         b.add(ConstantTorque("drag", np.array([ix["th_output"]]), np.array([1.0]), p.drag_Nm,
                              p.friction_eps_m_s / p.cone_radii_m[0], offset=w_in))
     return b.build()
+
+
+def landing_masses(p: MechanismParameters) -> tuple[float, float]:
+    """Masses that the contacts of the blocking chain stop when the sleeve lands on the
+    blocker roofs: (axial, at the lug radius).
+
+    Landing, the sleeve, the roof row, ring 1, the cone faces and the stack behind them move
+    as one group and are stopped together (the phase model's plastic merge): the roof row and
+    every cone face stop m_land = m_sleeve + sum m_rings, not the reduced mass of the two
+    members each joins (TC-100: 0.765 kg against 0.079 kg for face 1, so a damping ratio of 1
+    on the pair is zeta sqrt(0.079 / 0.765) = 0.32 on the landing mode, restitution
+    exp(-pi 0.32 / sqrt(1 - 0.32^2)) = 0.35: the sleeve rebounds, the cones open and the ring
+    is turned back while unloaded). The lug wall stops ring 1's turn and, through the roof,
+    the sleeve's advance: a sleeve advance dx turns the seated ring by R_b dphi = dx tan(beta),
+    so the sleeve's mass appears at the lug radius as m_sleeve (R_b / r_lug)^2 / tan(beta)^2,
+    m_lug = J_1 / r_lug^2 + that. ``contact_damping_ratio`` is the damping ratio of that
+    landing mode."""
+    m_land = p.sleeve_mass_kg + sum(p.ring_masses_kg)
+    ratio = p.pitch_radius_m / p.lug_radius_m / math.tan(p.chamfer_angle_rad)
+    m_lug = p.ring1_inertia_kgm2 / p.lug_radius_m ** 2 + p.sleeve_mass_kg * ratio ** 2
+    return m_land, m_lug
 
 
 def strut_groups(p: MechanismParameters) -> list[tuple[int, int]]:
@@ -255,7 +281,8 @@ def rotation_coordinate(p: MechanismParameters, member: int) -> str | None:
     return "th_ring1" if side == "input" else "th_output"
 
 
-def _add_cone(b: SystemBuilder, p: MechanismParameters, k: int, ix, minv, law) -> None:
+def _add_cone(b: SystemBuilder, p: MechanismParameters, k: int, ix, minv, m_land,
+              law) -> None:
     """Face k: ring k's inner cone on member k+1's outer cone. Axial penetration
     p = x_k - x_{k+1} - gap (x of the clutch body = 0)."""
     alpha = p.half_angle_rad
@@ -285,13 +312,13 @@ def _add_cone(b: SystemBuilder, p: MechanismParameters, k: int, ix, minv, law) -
                                             p.tolerance_rad)
         geo = LinearGap(np.array(idx), a, p.cone_gap_m - touch, w)
         arm, scale = r_c / R, 1.0 / math.sin(alpha_n)
-        law_n = Penalty(p.cone_penalty_N_m, _damping(p.contact_damping_ratio,
-                                                     p.cone_penalty_N_m, a, idx, minv))
+        law_n = Penalty(p.cone_penalty_N_m, 2.0 * p.contact_damping_ratio
+                        * math.sqrt(p.cone_penalty_N_m * m_land))
         b.add(Contact(f"cone{k}", geo, law_n, fr, friction_scale=lambda _p, s=scale: s,
                       arm=lambda _p, f=arm: f))
     else:
         geo = LinearGap(np.array(idx), a, p.cone_gap_m - law.touch_m, w)
-        c = _damping(p.contact_damping_ratio, law.axial_stiffness_N_m, a, idx, minv)
+        c = 2.0 * p.contact_damping_ratio * math.sqrt(law.axial_stiffness_N_m * m_land)
         b.add(Contact(f"cone{k}", geo, law.law(c), fr, friction_scale=law.normal_per_axial,
                       arm=law.arm))
 

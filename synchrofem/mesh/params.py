@@ -111,10 +111,20 @@ def layout(syn: Synchronizer, backlash: str = "nom") -> Layout:
     # cone_axial_gap is ring 1's free travel from neutral to the seated stack (the shift
     # model's ring travel before the oil film carries load): n_cones faces in series share it
     gap = a("cone_axial_gap") / nc
-    # neutral: the sleeve's tooth tips sleeve_ring_chamfer_gap ahead of ring 1's blocker tips
-    # (ring 1 at rest, n_cones cone gaps behind its seated position): the same axial gap the
-    # shift model's detent sequence needs (mechanism.toml)
-    sw = 2 * (x_front - nc * gap - a("sleeve_ring_chamfer_gap"))
+    # neutral: the sleeve's travel to its landing on ring 1's blocker chamfers (ring 1 at
+    # rest, n_cones cone gaps behind its seated position) is sleeve_ring_chamfer_gap, the gap
+    # the shift model's detent sequence needs (mechanism.toml; its chamfer-contact event). The
+    # sleeve apex lands e0 = e_end - d tan(beta) from the roof apex (indexing window of
+    # lug_width, d = blocker_chamfer_depth), where the roof face lies e0 / tan(beta) behind its
+    # apex: the tooth tips (apexes) stand sleeve_ring_chamfer_gap - e0 / tan(beta) apart
+    e_end = 0.5 * (t + t_ring)
+    landing = e_end / math.tan(a("blocker_chamfer_angle")) - a("blocker_chamfer_depth")
+    apex_gap = a("sleeve_ring_chamfer_gap") - landing
+    _need("sleeve", "sleeve_ring_chamfer_gap", apex_gap > 0.1e-3,
+          f"{a('sleeve_ring_chamfer_gap') * 1e3:.3g} mm of travel to the landing leaves "
+          f"{apex_gap * 1e3:.3g} mm between the tooth tips (the landing lies "
+          f"{landing * 1e3:.3g} mm behind the roof apex)")
+    sw = 2 * (x_front - nc * gap - apex_gap)
     _need("sleeve", "sleeve_ring_chamfer_gap", sw > 4e-3,
           f"leaves a sleeve width of {sw * 1e3:.2f} mm")
     return Layout(n_teeth=n, chamfer=a("blocker_chamfer_angle"), r_st=r_st, r_ht=r_st + h,

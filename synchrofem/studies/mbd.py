@@ -19,12 +19,15 @@ import importlib
 import inspect
 import json
 import math
+import os
 import pkgutil
+from functools import partial
 from pathlib import Path
 
 import synchrofem.mechanism
 import synchrofem.multibody
 from synchrofem import catalog, reference
+from synchrofem.doe.runner import MAX_WORKERS, map_processes
 from synchrofem.errors import InputError
 from synchrofem.mechanism import plot as mplot
 from synchrofem.mechanism.dof import report as dof_report
@@ -81,6 +84,7 @@ SCHEMA = Schema({
                                          items=Field(float, low=KT_RATIO[0], high=KT_RATIO[1])),
     "submodel_reference": Field(list, unique=True, items=Field(str, choices=catalog.names)),
     "frames": Field(int, low=0, high=MAX_FRAMES, help="ParaView frames of the SC-74 rigid run"),
+    "workers": Field(int, low=1, high=MAX_WORKERS, help="cases run in parallel (processes)"),
 })
 
 
@@ -166,10 +170,21 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     rundir = outdir / "runs"
     bar = Progress(len(cases), "mbd") if progress else None
     results = {}
-    for c in cases:
-        results[c] = _run_case(c, rundir, int(config.get("frames", 30)))
+
+    def done(key, case, summary):
+        results[case] = summary
         if bar:
-            bar.advance(note=_label(*c))
+            bar.advance(note=_label(*case))
+
+    run = partial(_run_case, rundir=rundir, frames=int(config.get("frames", 30)))
+    workers = int(config.get("workers", min(2, os.cpu_count() or 1)))
+    todo = [(i, c) for i, c in enumerate(cases)]
+    if workers > 1:
+        map_processes(run, todo, workers, done)      # each case stored by its worker
+    else:
+        for i, c in todo:
+            done(i, c, run(c))
+    results = {c: results[c] for c in cases}         # the cases' order, not the finishing one
     names = sorted({c[0] for c in cases}, key=["SC-74", "DC-170", "TC-100"].index)
     refs = _reference_models(names, config.get("submodel_reference", ["SC-74"]))
     rows = []
