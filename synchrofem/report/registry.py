@@ -271,7 +271,7 @@ def _mbd_items() -> list[Item]:
             f"fig_{n.replace('.', '_')}", f"Fig. {n}", "4.2.3",
             f"{syn}: speed difference of input and output shafts, rigid MBD vs experiment "
             f"(t_s {thesis})",
-            (Source("mechanism", "analogue", MECH,
+            (Source("mechanism", "analogue", MECH, files=(f"speeds_{syn}_rigid_nominal.png",),
                     numbers=_times((syn,), ("rigid MBD", "experiment"),
                                    folders=("mbd/mechanism",))),
              Source("shift", "analogue", SHIFT_STANDIN, files=(f"shift_{syn}.png",),
@@ -280,14 +280,15 @@ def _mbd_items() -> list[Item]:
         out.append(Item(
             f"fig_{m.replace('.', '_')}", f"Fig. {m}", "4.2.3",
             f"{syn}: sleeve motion, rigid MBD vs experiment",
-            (Source("mechanism", "analogue", MECH),
+            (Source("mechanism", "analogue", MECH + " The lower panel shows the sleeve travel.",
+                    files=(f"speeds_{syn}_rigid_nominal.png",)),
              Source("shift", "analogue", SHIFT_STANDIN + " The lower panel shows the sleeve "
                     "travel.", files=(f"shift_{syn}.png",))),
             note=EXPERIMENT))
     out.append(Item(
         "fig_4_20", "Fig. 4.20", "4.2.3",
         "energy balance of the rigid MBD simulations (total energy < 2 % of the balance)",
-        (Source("mechanism", "analogue", MECH),
+        (Source("mechanism", "analogue", MECH, files=("energy_SC-74_rigid_nominal.png",)),
          Source("shift", "analogue",
                 "Stand-in: the five-phase model's energy terms and balance residual (friction, "
                 "chamfer, impacts, drag) from its saved run summaries.",
@@ -299,7 +300,8 @@ def _mbd_items() -> list[Item]:
         Item("fig_4_21", "Fig. 4.21", "4.2.4",
              "SC-74 tolerance cases (nominal, CBRmax-Ringmin, CBRmin-Ringmax): speeds vs "
              "experiment (t_s 0.67 s nominal, 0.55 s CBRmin-Ringmax)",
-             (Source("mechanism", "analogue", MECH, numbers=tol_times),
+             (Source("mechanism", "analogue", MECH, files=("tolerance_rigid.png",),
+                     numbers=tol_times),
               Source("submodel", "analogue", SUBMODEL + " Tolerance cases: cone half-angles "
                      "alpha -/+ the catalog tolerance on the clutch body and ring.",
                      numbers=tol_times)),
@@ -311,11 +313,13 @@ def _mbd_items() -> list[Item]:
              "1.06 MPa CBRmax-Ringmin, 1.66 MPa CBRmin-Ringmax on the clutch body; allowable "
              "4 MPa)",
              (Source("submodel", "analogue", SUBMODEL,
+                     files=("cases/sc74_cbrminringmax/submodel_pressure.png",),
                      numbers=_study_csv("submodel", "**/*pressure*.csv")),
-              Source("mechanism", "analogue", MECH))),
+              Source("mechanism", "analogue", MECH, files=("pressure_maps.png",)))),
         Item("fig_4_23", "Fig. 4.23", "4.2.4",
              "force ratio error of the tolerance cases over time",
-             (Source("mechanism", "analogue", MECH),),
+             (Source("mechanism", "analogue", MECH + " Lower panel: F_err and its linear fit.",
+                     files=("tolerance_rigid.png",)),),
              note="The thesis defines the 'force ratio error' only by name; the mechanism "
                   "study states the definition it uses."),
     ]
@@ -330,7 +334,9 @@ def _mbd_items() -> list[Item]:
             (Source("submodel", "analogue", SUBMODEL + " It has no sleeve (as the thesis's "
                     "sub-model), so panel (b) comes from the mechanism study.",
                     numbers=_times((syn,), None, folders=("mbd/submodel",))),
-             Source("mechanism", "analogue", MECH),
+             Source("mechanism", "analogue", MECH,
+                    files=(f"speeds_{syn}_flexible_nominal.png",
+                           f"speeds_{syn}_rigid_nominal.png")),
              Source("shift", "analogue", SHIFT_STANDIN, files=(f"shift_{syn}.png",),
                     numbers=_times((syn,), ("flexible MBD full", "flexible MBD sub",
                                             "flexible MBD")))),
