@@ -12,7 +12,7 @@ from synchrofem.mechanism import BODIES, TOLERANCES, from_catalog, run
 from synchrofem.mechanism import plot as mplot
 from synchrofem.mechanism.dof import report as dof_report
 from synchrofem.mechanism.flexible import cone_laws
-from synchrofem.mechanism.params import FRICTION_LAWS
+from synchrofem.mechanism.params import FLEXIBLE_PARTS, FRICTION_LAWS
 from synchrofem.mechanism.vtk import MAX_FRAMES, write_series
 from synchrofem.store import atomic_write_json, to_json
 from synchrofem.table import write_columns
@@ -36,6 +36,8 @@ def overrides(args) -> dict:
         out["friction_law"] = args.friction_law
     if args.tangential_stiffness_ratio is not None:
         out["tangential_stiffness_ratio"] = args.tangential_stiffness_ratio
+    if args.flexible_parts:
+        out["flexible_parts"] = tuple(args.flexible_parts)
     if args.dog_angle_seed is not None:
         out["dog_start_rad"] = random.Random(args.dog_angle_seed).uniform(0.0, 2.0 * math.pi)
     elif args.dog_angle_deg is not None:
@@ -62,17 +64,19 @@ def _run(args) -> int:
                      **condition_kwargs(args), **overrides(args))
     laws = cone_laws(p) if p.bodies == "flexible" else None
     r = run(p, laws)
-    summary = r.summary() | {"dof": dof_report(p.synchronizer, r.system)}
+    summary = r.summary() | {"dof": dof_report(p.synchronizer, r.system),
+                             "flexible_parts": list(p.flexible_parts)}
+    label = p.bodies + "".join(f"+{part}" for part in p.flexible_parts)
     if args.out:
         out = Path(args.out)
-        stem = f"mbd_{p.synchronizer}_{p.bodies}_{p.tolerance}"
+        stem = f"mbd_{p.synchronizer}_{label}_{p.tolerance}"
         summary["files"] = write_outputs(r, out, stem, args.frames)
         atomic_write_json(out / f"{stem}.json", summary)
     if args.json:
         print(to_json(summary))
     else:
         d = summary["dof"]
-        print(f"{p.synchronizer} ({p.bodies}, {p.tolerance}): status {r.status}, "
+        print(f"{p.synchronizer} ({label}, {p.tolerance}): status {r.status}, "
               f"sync_time_s = {r.sync_time_s:.4f} s, energy balance error "
               f"{r.trajectory.energy_balance_error:.2e}, max cone pressure "
               f"{r.max_contact_pressure_MPa:.2f} MPa, F_err slope "
@@ -92,6 +96,9 @@ def register(sub) -> None:
     add_condition_options(p)
     p.add_argument("--bodies", choices=BODIES, default="rigid",
                    help="rigid bodies, or flexible cone members (condensed FE, sub-model)")
+    p.add_argument("--flexible-parts", dest="flexible_parts", nargs="+",
+                   choices=FLEXIBLE_PARTS, help="parts built as Craig-Bampton (Guyan) "
+                   "superelements of their FE mesh (docs/mbd.md, flexible parts)")
     p.add_argument("--tolerance", choices=TOLERANCES, default="nominal",
                    help="cone-angle tolerance case (thesis 4.2.4)")
     p.add_argument("--out", help="output folder: histories CSV, figures, ParaView series")

@@ -23,14 +23,25 @@ Coordinates (rigid bodies; n = number of cones):
 
 The hub is the frame (speed-controlled); the clutch body is held axially and turns with the
 output (or, where a keying assumption puts its cone on the input side, with ring 1).
+
+With ``"sleeve" in p.flexible_parts`` the sleeve is a Craig-Bampton superelement
+(:func:`sleeve_superelement`) on the mean axial displacement / rotation of four faces, and each
+sleeve contact acts on its own face (:data:`SLEEVE_FACES`): ``x_sleeve`` is then the fork
+groove's front wall (the pushed pad), ``x_sleeve_rear`` its rear wall, ``x_sleeve_bore`` /
+``th_sleeve`` the spline bore (detent flanks, by proxy, and the spline flanks: ``th_sleeve``
+keeps its meaning, the turn within the spline backlash), ``x_sleeve_teeth`` /
+``th_sleeve_teeth`` the front tooth face (blocker and dog rows, end stop). The ``th_`` of the
+groove walls carry no contact.
 """
 
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
+from synchrofem.assembly.superelement import Superelement, body_superelement
 from synchrofem.errors import InputError
 from synchrofem.mechanism.cone import ConeLaw, rigid_contact
 from synchrofem.mechanism.params import MechanismParameters
@@ -78,14 +89,85 @@ def per_tooth(row: Penalty, n: int) -> Penalty:
     return Penalty(row.stiffness_N_m / n, row.damping_Ns_m / n)
 
 
-def _damping(zeta: float, k: float, a: np.ndarray, idx, M_inv_diag) -> float:
-    """c = 2 zeta sqrt(k m_eff), 1/m_eff = sum a_i^2 / m_i (diagonal mass)."""
-    inv = float(np.sum(np.asarray(a) ** 2 * M_inv_diag[np.asarray(idx)]))
+#: sleeve superelement faces: label -> (face spec, x coordinate, theta coordinate)
+SLEEVE_FACES = {"fork_front": ("fork_groove:x+:axial", "x_sleeve", "th_sleeve_fork"),
+                "fork_rear": ("fork_groove:x-:axial", "x_sleeve_rear", "th_sleeve_rear"),
+                "bore": ("spline_flanks", "x_sleeve_bore", "th_sleeve"),
+                "teeth": ("dog_chamfers:x+", "x_sleeve_teeth", "th_sleeve_teeth")}
+
+
+STRUCTURAL_OMEGA_REF_RAD_S = 2.0 * math.pi * 15e3   # the sleeve's lowest Guyan mode
+
+
+@lru_cache(maxsize=8)
+def sleeve_superelement(synchronizer: str, size_m: float | None = None) -> Superelement:
+    """The sleeve as a Guyan superelement (Craig-Bampton with ``n_modes = 0``, consistent mass)
+    on the faces of :data:`SLEEVE_FACES`, reduced once per (synchronizer, mesh size).
+
+    u = Psi y (static constraint modes, every face's mean x and theta), K_r = Psi^T K Psi,
+    M_r = Psi^T M Psi (docs/superelement.md, "Formulation"). Dropping the fixed-interface modes
+    leaves a quasi-static error O((f_load / f_coupled)^2): the sleeve's loads ring at most at
+    3 kHz (0.28 kg on the 1e8 N/m contact penalty; 670 Hz on the fork), its lowest coupled
+    fixed-interface mode is at 18.2 kHz and its Guyan model's lowest elastic mode at 15 kHz, so
+    the error is below (3 / 15)^2 = 4 % of the elastic part of a contact deflection, itself a
+    few percent of the total (body stiffness 3.5e9 N/m against the 1e8 N/m penalty): the
+    integration note of docs/superelement.md. The face averages are exact for rigid motions,
+    so the reduced mass and polar inertia are the mesh's (0.2816 kg, 6.16e-4 kg m^2 at 4 mm,
+    against Table 3.3's 0.28 kg used by the rigid model and by :func:`landing_masses`)."""
+    faces = {label: spec for label, (spec, _, _) in SLEEVE_FACES.items()}
+    return body_superelement(synchronizer, "sleeve", faces, 0, size_m=size_m)
+
+
+def _add_sleeve(b: SystemBuilder, p: MechanismParameters) -> None:
+    """The sleeve: a rigid body (x_sleeve, th_sleeve) or the superelement, K scaled by
+    ``flexible_stiffness_scale`` (K is linear in E at fixed Poisson ratio: E x scale), with
+    stiffness-proportional damping C = (2 zeta / omega_ref) K, zeta = ``flexible_damping_ratio``
+    at omega_ref = 2 pi 15 kHz (the lowest Guyan mode; a mode omega gets zeta omega /
+    omega_ref). Its dissipation is booked as structural damping. Without it (zeta = 0) the
+    15-400 kHz Guyan modes ring after each contact event and the step-size control resolves
+    them: SC-74 takes ~4 times the CPU time for a t_s within 5e-5 (docs/mbd.md)."""
+    if "sleeve" not in p.flexible_parts:
+        b.rigid("sleeve", {"x_sleeve": p.sleeve_mass_kg, "th_sleeve": p.sleeve_inertia_kgm2})
+        return
+    se = sleeve_superelement(p.synchronizer)
+    rename = {f"sleeve.{label}.{c}": name for label, (_, x, th) in SLEEVE_FACES.items()
+              for c, name in (("x", x), ("theta", th))}
+    K = p.flexible_stiffness_scale * se.K
+    b.superelement("sleeve", [rename[c] for c in se.coordinates], se.M, K,
+                   C=2.0 * p.flexible_damping_ratio / STRUCTURAL_OMEGA_REF_RAD_S * K,
+                   info={"faces": dict(zip(se.faces, se.face_specs)),
+                         "mass_kg": se.rigid_mass_kg})
+
+
+def sleeve_coordinates(p: MechanismParameters) -> dict[str, str]:
+    """Coordinate each sleeve contact acts on: the rigid body's two, or its face's."""
+    if "sleeve" not in p.flexible_parts:
+        return {"fork_front": "x_sleeve", "fork_rear": "x_sleeve", "detent": "x_sleeve",
+                "spline_x": "x_sleeve", "spline_th": "th_sleeve", "teeth_x": "x_sleeve",
+                "teeth_th": "th_sleeve"}
+    f = SLEEVE_FACES
+    return {"fork_front": f["fork_front"][1], "fork_rear": f["fork_rear"][1],
+            "detent": f["bore"][1], "spline_x": f["bore"][1], "spline_th": f["bore"][2],
+            "teeth_x": f["teeth"][1], "teeth_th": f["teeth"][2]}
+
+
+def _inverse_mass(a, idx, M_inv) -> float:
+    """1/m_eff = a^T M^-1 a on the coordinates ``idx``; ``M_inv`` the diagonal of M^-1
+    (1-D, a diagonal mass matrix: sum a_i^2 / m_i) or the full M^-1 (2-D, superelements)."""
+    a, idx = np.asarray(a, float), np.asarray(idx)
+    if M_inv.ndim == 1:
+        return float(np.sum(a ** 2 * M_inv[idx]))
+    return float(a @ M_inv[np.ix_(idx, idx)] @ a)
+
+
+def _damping(zeta: float, k: float, a: np.ndarray, idx, M_inv) -> float:
+    """c = 2 zeta sqrt(k m_eff), 1/m_eff = a^T M^-1 a (:func:`_inverse_mass`)."""
+    inv = _inverse_mass(a, idx, M_inv)
     return 2.0 * zeta * math.sqrt(k / inv) if inv > 0 else 0.0
 
 
 def friction(p: MechanismParameters, mu: float, normal_stiffness_N_m: float, t_dirs, idx,
-             M_inv_diag) -> Friction:
+             M_inv) -> Friction:
     """The friction law of a contact: regularized Coulomb (``friction_law`` "regularized"), or
     elastic-plastic with tangential stiffness k_t = ``tangential_stiffness_ratio`` x the
     contact's normal stiffness (Mindlin's ratio for two steel bodies, 2 (1 - nu) / (2 - nu) =
@@ -97,8 +179,7 @@ def friction(p: MechanismParameters, mu: float, normal_stiffness_N_m: float, t_d
         return Friction(mu, p.friction_eps_m_s)
     kt = p.tangential_stiffness_ratio * normal_stiffness_N_m
     t_dirs = np.asarray(t_dirs, float).reshape(len(idx), -1)
-    inv = [float(np.sum(t_dirs[:, j] ** 2 * M_inv_diag[np.asarray(idx)]))
-           for j in range(t_dirs.shape[1])]
+    inv = [_inverse_mass(t_dirs[:, j], idx, M_inv) for j in range(t_dirs.shape[1])]
     m_t = max(1.0 / x for x in inv if x > 0)
     return Friction(mu, p.friction_eps_m_s, stiffness_N_m=kt,
                     damping_Ns_m=2.0 * p.contact_damping_ratio * math.sqrt(kt * m_t),
@@ -112,8 +193,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         raise InputError("cone_laws", f"needs {p.n_cones} laws, got {len(cone_laws)}")
     b = SystemBuilder()
     b.rigid("fork", {"x_fork": p.fork_mass_kg})
-    b.rigid("sleeve", {"x_sleeve": p.sleeve_mass_kg,
-                       "th_sleeve": p.sleeve_inertia_kgm2})
+    _add_sleeve(b, p)
     groups = strut_groups(p)
     for k, m in groups:
         b.rigid(f"strut{k}", {f"x_strut{k}": m * p.strut_mass_kg})
@@ -124,12 +204,14 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     b.rigid("output", {"th_output": p.output_inertia_kgm2})
     names = b._names
     ix = {n: i for i, n in enumerate(names)}
-    # diagonal of M^-1 for the damping coefficients (M is diagonal for the rigid model)
-    masses = {}
+    # M^-1 for the damping coefficients: its diagonal while M is diagonal (rigid bodies),
+    # else the full inverse of the assembled M (superelements)
+    M = np.zeros((len(names), len(names)))
     for cols, m in b._mass:
-        for c, v in zip(cols, np.diag(m)):
-            masses[c] = masses.get(c, 0.0) + float(v)
-    minv = np.array([1.0 / masses[i] for i in range(len(names))])
+        M[np.ix_(cols, cols)] += m
+    flexible = np.count_nonzero(M - np.diag(np.diag(M))) > 0
+    minv = np.linalg.inv(M) if flexible else 1.0 / np.diag(M)
+    sc = sleeve_coordinates(p)
     zeta = p.contact_damping_ratio
 
     def penalty(k, a, idx, z=zeta):
@@ -144,7 +226,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     b.add(Actuator("fork_force", np.array([ix["x_fork"]]), np.array([1.0]), fork_force(p)))
     half = 0.5 * p.fork_clearance_m
     for name, sign in (("fork_front", 1.0), ("fork_rear", -1.0)):
-        idx = [ix["x_sleeve"], ix["x_fork"]]
+        idx = [ix[sc[name]], ix["x_fork"]]
         a = np.array([sign, -sign])
         b.add(Contact(name, LinearGap(idx, a, half),
                       penalty(p.fork_stiffness_N_m, a, idx, p.fork_damping_ratio)))
@@ -159,7 +241,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
                                       (-big, p.land_radius_m)])}
     w_in = p.input_speed_rad_s
     for k, m in groups:
-        idx = [ix[f"x_strut{k}"], ix["x_sleeve"], ix[f"y_ball{k}"]]
+        idx = [ix[f"x_strut{k}"], ix[sc["detent"]], ix[f"y_ball{k}"]]
         for side, chain in chains.items():
             geo = CirclePolyline(idx, [[1.0, -1.0, 0.0], [0.0, 0.0, 1.0]],
                                  [0.0, p.ball_centre_radius_m], p.ball_radius_m, chain)
@@ -195,7 +277,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     r_b = p.pitch_radius_m
     phi_b = 0.5 * p.spline_backlash_m / r_b
     for name, sign in (("spline_pos", 1.0), ("spline_neg", -1.0)):
-        idx = [ix["th_sleeve"], ix["x_sleeve"]]
+        idx = [ix[sc["spline_th"]], ix[sc["spline_x"]]]
         a = np.array([-sign * r_b, 0.0])
         b.add(Contact(name, LinearGap(idx, a, r_b * phi_b, [[0.0], [1.0]]),
                       penalty(p.penalty_N_m, a, idx),
@@ -206,7 +288,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
                               2.0 * p.sleeve_apex_x_m, beta, +1, back_roof=True)
     n_dir = np.array([math.sin(beta), math.cos(beta)])   # chamfer normal (x, s)
     pitch = p.pitch_m
-    idx = [ix["x_sleeve"], ix["th_sleeve"], ix["x_ring1"], ix["th_ring1"]]
+    idx = [ix[sc["teeth_x"]], ix[sc["teeth_th"]], ix["x_ring1"], ix["th_ring1"]]
     B = [[1.0, 0.0, -1.0, 0.0], [0.0, r_b, 0.0, -r_b]]
     a_rep = np.array(B).T @ n_dir
     t_rep = np.array(B).T @ np.array([-n_dir[1], n_dir[0]])     # chamfer tangent
@@ -217,7 +299,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         b.add(Contact(name, geo, per_tooth(landing(p.penalty_N_m, m_land), p.n_teeth),
                       friction(p, p.chamfer_mu, p.penalty_N_m, t_rep, idx, minv),
                       count=p.n_teeth))
-    idx = [ix["x_sleeve"], ix["th_sleeve"], ix["th_output"]]
+    idx = [ix[sc["teeth_x"]], ix[sc["teeth_th"]], ix["th_output"]]
     B = [[1.0, 0.0, 0.0], [0.0, r_b, -r_b]]
     a_rep = np.array(B).T @ n_dir
     t_rep = np.array(B).T @ np.array([-n_dir[1], n_dir[0]])
@@ -232,7 +314,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     for k in range(1, p.n_cones + 1):
         _add_cone(b, p, k, ix, minv, m_land, None if cone_laws is None else cone_laws[k - 1])
     # -- end stop and drag -----------------------------------------------------------------------
-    idx = [ix["x_sleeve"]]
+    idx = [ix[sc["teeth_x"]]]
     a = np.array([-1.0])
     b.add(Contact("end_stop", LinearGap(idx, a, p.end_stop_m), penalty(p.penalty_N_m, a, idx)))
     if p.drag_side == "output" and p.drag_Nm != 0.0:

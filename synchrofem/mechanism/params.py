@@ -33,6 +33,7 @@ from synchrofem.mesh import params as mesh_params
 from synchrofem.units import RPM_TO_RAD_S
 
 BODIES = ("rigid", "flexible")
+FLEXIBLE_PARTS = ("sleeve",)        # parts that can be Craig-Bampton superelements
 TOLERANCES = ("nominal", "CBRmin-Ringmax", "CBRmax-Ringmin")
 FRICTION_LAWS = ("elastic-plastic", "regularized")
 STEEL_DENSITY_KEY = "steel"
@@ -117,6 +118,9 @@ class MechanismParameters:
     friction_law: str = "elastic-plastic"
     # model
     bodies: str = "rigid"
+    flexible_parts: tuple[str, ...] = ()    # superelement parts (FLEXIBLE_PARTS), docs/mbd.md
+    flexible_stiffness_scale: float = 1.0   # E x this for them (large: the rigid limit)
+    flexible_damping_ratio: float = 0.02    # C = 2 zeta / omega_ref K, omega_ref = 2 pi 15 kHz
     symmetric_struts: bool = True
     t_max_s: float = 3.0
     info: dict = field(default_factory=dict, compare=False)
@@ -152,6 +156,16 @@ class MechanismParameters:
 def validate(p: MechanismParameters) -> MechanismParameters:
     if p.bodies not in BODIES:
         raise InputError("bodies", f"must be one of {BODIES}, got {p.bodies!r}")
+    parts = p.flexible_parts
+    if not isinstance(parts, (tuple, list)) or any(x not in FLEXIBLE_PARTS for x in parts):
+        raise InputError("flexible_parts", f"must be a tuple of parts among {FLEXIBLE_PARTS}, "
+                         f"got {parts!r}")
+    if tuple(parts) != parts:
+        p = replace(p, flexible_parts=tuple(parts))
+    require_positive("flexible_stiffness_scale", p.flexible_stiffness_scale)
+    if p.flexible_damping_ratio < 0:
+        raise InputError("flexible_damping_ratio", f"must be >= 0, got "
+                         f"{p.flexible_damping_ratio:g}")
     if p.friction_law not in FRICTION_LAWS:
         raise InputError("friction_law", f"must be one of {FRICTION_LAWS}, got "
                          f"{p.friction_law!r}")

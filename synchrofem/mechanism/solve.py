@@ -146,6 +146,9 @@ class MechanismResult:
         cone_m = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
         i_out = sys.index("th_output")
         slots = sys.friction_slot_map
+        # the fork pads act on x_sleeve, or on the groove walls' own coordinates when the
+        # sleeve is a superelement (x_sleeve = front wall, x_sleeve_rear = rear wall)
+        fork_cols = [sys.index(c) for c in ("x_sleeve", "x_sleeve_rear") if c in sys.names]
         for i_el, el in enumerate(sys.elements):
             if not hasattr(el, "geometry"):
                 continue
@@ -154,7 +157,7 @@ class MechanismResult:
                 f = _element_force(el, t[c], q[:, c], v[:, c], n,
                                    None if zs is None else tr.z[zs, j[c]])
                 if el.name in FORK_CONTACTS:
-                    f_app[c] += f[sys.index("x_sleeve")]
+                    f_app[c] += f[fork_cols].sum()
                     continue
                 f_ra[c] -= f[axial].sum()
                 if el.name.startswith("cone"):

@@ -1,0 +1,81 @@
+"""The sleeve as a Craig-Bampton (Guyan) superelement in the mechanism (docs/mbd.md, "Flexible
+parts (Craig-Bampton superelements)"). The superelement reads the cached sleeve mesh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from synchrofem.cli import build_parser
+from synchrofem.cli.mbd import overrides
+from synchrofem.errors import InputError
+from synchrofem.mechanism import from_catalog, run
+from synchrofem.mechanism.model import SLEEVE_FACES, build, sleeve_superelement
+
+
+@pytest.fixture(scope="module")
+def rigid():
+    return run(from_catalog("SC-74"))
+
+
+def test_bad_flexible_parts_raise():
+    for bad in (("ring7",), "sleeve", ("sleeve", "strut"), None):
+        with pytest.raises(InputError) as e:
+            from_catalog("SC-74", flexible_parts=bad)
+        assert e.value.parameter == "flexible_parts"
+        assert "sleeve" in str(e.value)
+    with pytest.raises(InputError) as e:
+        from_catalog("SC-74", flexible_parts=("sleeve",), flexible_stiffness_scale=0.0)
+    assert e.value.parameter == "flexible_stiffness_scale"
+
+
+def test_cli_flexible_parts_option(capsys):
+    parser = build_parser()
+    args = parser.parse_args(["mbd", "--flexible-parts", "sleeve"])
+    assert overrides(args)["flexible_parts"] == ("sleeve",)
+    assert "flexible_parts" not in overrides(parser.parse_args(["mbd"]))
+    with pytest.raises(SystemExit) as e:
+        parser.parse_args(["mbd", "--flexible-parts", "hub"])
+    assert e.value.code == 2
+    assert "--flexible-parts" in capsys.readouterr().err
+
+
+def test_flexible_sleeve_system_carries_the_rigid_motion():
+    """Every face x = 1 (theta = 1) is a rigid motion of the assembled system's sleeve block:
+    zero strain energy, kinetic energy of the mesh's mass (polar inertia); the sleeve contacts
+    act on their faces' coordinates."""
+    p = from_catalog("SC-74", flexible_parts=("sleeve",))
+    sys = build(p)
+    se = sleeve_superelement("SC-74")
+    for kind, c, ref in (("x", 0, se.mesh_mass_properties["mass_kg"]),
+                         ("theta", 2, se.mesh_mass_properties["I_axis_kgm2"])):
+        v = np.zeros(sys.n)
+        for _, x, th in SLEEVE_FACES.values():
+            v[sys.index(x if kind == "x" else th)] = 1.0
+        assert abs(v @ sys.K @ v) <= 1e-10 * np.abs(sys.K).max()
+        assert v @ sys.M @ v == pytest.approx(ref, rel=1e-9)
+    assert sys.element("fork_front").geometry.idx[0] == sys.index("x_sleeve")
+    assert sys.element("fork_rear").geometry.idx[0] == sys.index("x_sleeve_rear")
+    assert sys.element("end_stop").geometry.idx[0] == sys.index("x_sleeve_teeth")
+
+
+@pytest.mark.slow
+def test_stiff_sleeve_reproduces_the_rigid_mechanism(rigid):
+    """E x 1e4: the superelement's elastic compliance vanishes and the model reduces to the
+    verified rigid one; the only remaining difference is the mesh mass (0.2820 kg) against
+    Table 3.3's 0.28 kg."""
+    r = run(from_catalog("SC-74", flexible_parts=("sleeve",), flexible_stiffness_scale=1e4))
+    assert r.status == rigid.status == "engaged"
+    assert r.sync_time_s == pytest.approx(rigid.sync_time_s, rel=1e-3)
+
+
+@pytest.mark.slow
+def test_steel_sleeve_engages_close_to_rigid(rigid):
+    """The steel sleeve (fork groove -> teeth ~7e9 N/m, 70 times the 1e8 N/m contact penalty)
+    changes t_s by the series compliance ratio, below 1 %; the energy balance closes."""
+    r = run(from_catalog("SC-74", flexible_parts=("sleeve",)))
+    assert r.status == "engaged"
+    assert abs(r.sync_time_s / rigid.sync_time_s - 1.0) < 1e-2
+    assert r.trajectory.energy_balance_error < 1e-3
+    se = sleeve_superelement("SC-74")
+    assert 1e9 < se.axial_stiffness_N_m("fork_front", "teeth") < 5e10
