@@ -3,8 +3,8 @@
 * ``part``: a part on its own (the convergence study refines from there);
 * ``assembly``: the coarsest size at which the neutral and the engaged assembly of the
   synchronizer pass the geometry's quality threshold in both details (min SICN 0.05; SC-74
-  fails at 8 mm), 112k / 180k / 107k DOF in the axisymmetric detail, 259k / 336k / 259k in the full
-  detail (docs/modal.md).
+  fails at 8 mm): 110k / 177k / 108k DOF in the axisymmetric detail, 256k / 452k / 273k
+  (neutral) in the full detail (docs/modal.md).
 
 Curvature (8 elements per 2 pi) and the refinement field make the mesh finer on cones, teeth
 and the detent balls.
@@ -40,7 +40,7 @@ def describe(kind: str) -> str:
 # "default"): "full" (teeth modelled) wherever it changes a free-free first flexible frequency
 # of the neutral or engaged assembly by more than 5 % against "axisym" (tooth rows as bands of
 # equal section), as measured by the modal study (results/modal/summary.md, "axisym vs full";
-# neutral / engaged: SC-74 -8.8 / -15.8 %, DC-170 -3.2 / -9.8 %, TC-100 -15.1 / -18.8 %, so
+# neutral / engaged: SC-74 -8.8 / -17.5 %, DC-170 -3.4 / -10.8 %, TC-100 -15.1 / -22.5 %, so
 # "full" for all three); the study flags any entry that disagrees with
 # its own measurement. Everywhere else (`case_model`, the CLI) "axisym" is the default: tests
 # and quick runs; pass detail="full" for the teeth.
