@@ -117,7 +117,10 @@ def layout(syn: Synchronizer, backlash: str = "nom") -> Layout:
     # sleeve apex lands e0 = e_end - d tan(beta) from the roof apex (indexing window of
     # lug_width, d = blocker_chamfer_depth), where the roof face lies e0 / tan(beta) behind its
     # apex: the tooth tips (apexes) stand sleeve_ring_chamfer_gap - e0 / tan(beta) apart
-    e_end = 0.5 * (t + t_ring)
+    # (with the nominal blocker tooth: the sleeve is one part in every backlash state)
+    t_nom = 2 * r_st * math.sin(math.pi / n - math.asin(t / (2 * r_st))
+                                - 0.5 * a("ring_backlash_nom") / r_st)
+    e_end = 0.5 * (t + t_nom)
     landing = e_end / math.tan(a("blocker_chamfer_angle")) - a("blocker_chamfer_depth")
     apex_gap = a("sleeve_ring_chamfer_gap") - landing
     _need("sleeve", "sleeve_ring_chamfer_gap", apex_gap > 0.1e-3,
