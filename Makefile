@@ -25,7 +25,7 @@ test: setup
 
 study: setup
 	@for s in $(STUDIES); do echo "== study $$s"; $(SF) study studies/$$s.toml || exit $$?; done
-	$(MAKE) --no-print-directory figures
+	$(SF) figure-map --doc docs/figures.md
 
 # `make study` timed; writes results/pipeline_time.json (shown in the report)
 study-timed:

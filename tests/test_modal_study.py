@@ -88,3 +88,43 @@ def test_premesh_reports_a_failed_mesh_in_one_line_without_a_traceback(monkeypat
                         lambda *a, **k: os.kill(os.getpid(), signal.SIGKILL))
     assert modal.premesh("DC-170", "sleeve", None, 0.008).endswith("failed (exit code -9)")
     assert "Traceback" not in capfd.readouterr().err
+
+
+def test_chains_keep_each_mesh_and_each_refinement_in_one_ordered_chain():
+    cfg = {"verification": {"ring_sizes_mm": [6.0, 4.0]}, "synchronizers": ["SC-74", "DC-170"],
+           "convergence_sizes_mm": [8.0, 6.0], "states": ["neutral", "engaged"],
+           "details": ["axisym", "full"], "assembly_size_mm": {"SC-74": 6.0, "DC-170": 8.0},
+           "shafts_cfg": {"configs": ["Lmax-Dmin", "Lmin-Dmax"], "states": ["neutral"],
+                          "coupling": "rigid", "detail": "default"}}
+    todo = modal.cases(cfg)
+    groups = modal.chains(todo)
+    assert sorted(map(str, sum(groups, []))) == sorted(map(str, todo))      # each case once
+    for g in groups:
+        assert [todo.index(c) for c in g] == sorted(todo.index(c) for c in g)   # order kept
+        kinds = {k for k, _ in g}
+        if "part" in kinds:
+            assert kinds == {"part"} and len({(p["name"], p["part"]) for _, p in g}) == 1
+        elif kinds & {"assembly", "shafts"}:
+            # one mesh per chain: same synchronizer, state, size and detail
+            assert len({(p["name"], p["state"], p["size_mm"], p["detail"]) for _, p in g}) == 1
+    for name in cfg["synchronizers"]:
+        detail = DEFAULT_DETAIL[name]
+        (g,) = [g for g in groups if g[-1][0] == "shafts" and g[0][1]["name"] == name]
+        assert g[0] == ("assembly", {"name": name, "state": "neutral", "size_mm":
+                                     cfg["assembly_size_mm"][name], "detail": detail})
+        assert [p["shafts"] for k, p in g[1:]] == cfg["shafts_cfg"]["configs"]
+
+
+def test_a_parallel_run_solves_every_case_once_and_matches_the_ring_closed_form(tmp_path):
+    """Two worker processes (one thread each) on the verification ring: every case stored,
+    the n = 2 in-plane mode of each mesh within 1 % of the thin-ring closed form."""
+    cfg = {"modes": 4, "workers": 2, "synchronizers": [], "convergence_sizes_mm": [],
+           "convergence_tol": 0.01, "states": ["neutral"],
+           "shafts_cfg": {"configs": [], "states": [], "coupling": "rigid"},
+           "verification": {"ring": [50.0, 4.0, 6.0], "ring_sizes_mm": [6.0, 4.0]}}
+    summary = modal.run(cfg, tmp_path, progress=False)
+    assert summary["cases"] == 2
+    rs = [r for r in modal._load_cases(tmp_path) if r["kind"] == "ring"]
+    assert sorted(r["size_mm"] for r in rs) == [4.0, 6.0]
+    for r in rs:
+        assert abs(r["first_flexible_hz"] / r["closed_form_n2_hz"] - 1) < 0.01

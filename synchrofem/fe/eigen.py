@@ -65,7 +65,18 @@ def blas_threads(count: int = 1):
     (``KMP_BLOCKTIME``), each of those calls waits for a core: at 112k DOF on 2 cores the 30
     ARPACK iterations took 2.5-2.8 s with 2 OpenBLAS threads and 1.3-1.4 s with one
     (synchrofem/bench/modal.py), while the solves keep both MKL threads."""
-    setters = []
+    setters = _openblas("openblas_set_num_threads_local", ctypes.c_int)
+    old = [fn(int(count)) for fn in setters]
+    try:
+        yield len(setters)
+    finally:
+        for fn, n in zip(setters, old):
+            fn(n)
+
+
+def _openblas(symbol: str, restype) -> list:
+    """``symbol`` of every OpenBLAS copy loaded in this process (numpy's, SciPy's)."""
+    out = []
     try:
         with open("/proc/self/maps") as f:
             paths = sorted({line.split()[-1] for line in f
@@ -74,17 +85,24 @@ def blas_threads(count: int = 1):
         paths = []
     for path in paths:
         try:
-            fn = ctypes.CDLL(path).openblas_set_num_threads_local
+            fn = getattr(ctypes.CDLL(path), symbol)
         except (OSError, AttributeError):
             continue
-        fn.restype, fn.argtypes = ctypes.c_int, [ctypes.c_int]
-        setters.append(fn)
-    old = [fn(int(count)) for fn in setters]
-    try:
-        yield len(setters)
-    finally:
-        for fn, n in zip(setters, old):
-            fn(n)
+        fn.restype, fn.argtypes = restype, [ctypes.c_int]
+        out.append(fn)
+    return out
+
+
+def limit_threads(count: int) -> None:
+    """Every thread pool of this process (MKL's, as PARDISO uses it, and every loaded OpenBLAS)
+    to ``count`` threads, for good: a worker process of a parallel study, where two workers
+    with one thread each keep two cores busier than one case with two threads (the
+    single-threaded parts of a case - meshing, assembly, ARPACK's own iterations - then
+    overlap with the other worker's solves)."""
+    for fn in _openblas("openblas_set_num_threads", None):
+        fn(int(count))
+    if pardiso.available():
+        pardiso.set_threads(count)
 
 
 class Factor:

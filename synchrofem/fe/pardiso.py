@@ -63,6 +63,13 @@ def _mkl_rt() -> str:
     return pypardiso.PyPardisoSolver().libmkl._name      # pypardiso's own search
 
 
+def set_threads(count: int) -> None:
+    """MKL's (and with it PARDISO's) threads in this process (``MKL_Set_Num_Threads``)."""
+    fn = ctypes.CDLL(_mkl_rt()).MKL_Set_Num_Threads
+    fn.restype, fn.argtypes = None, [ctypes.c_int]
+    fn(int(count))
+
+
 def _library():
     f = ctypes.CDLL(_mkl_rt()).pardiso    # own handle: pypardiso's argtypes untouched
     i32p = ctypes.POINTER(ctypes.c_int32)

@@ -47,26 +47,22 @@ def name_motion(system: System, phi: np.ndarray, origin=(0.0, 0.0, 0.0)) -> str:
     return ", ".join(n for _, n in names[:3]) or "unnamed motion"
 
 
-def _in_span(phi, M, R, d, tol):
-    """Is rigid motion d of R (n, 6) in the span of the M-orthonormal columns of phi? A
-    rotation may be about any parallel axis (plus translations normal to it). Returns (ok, v)
-    with v the motion found."""
-    def perp(x):
-        return x - phi @ (phi.T @ (M @ x))
-
-    v = R[:, d].copy()
-    nv = float(v @ (M @ v))
+def _in_span(H, G, j: int, others, tol: float):
+    """Is candidate motion j in the span of the rigid modes? ``G`` is the M-Gram matrix of the
+    candidate motions C, ``H = G - P^T P`` that of their parts orthogonal to the
+    M-orthonormal rigid modes phi (P = phi^T M C), so a motion v = C a has
+    |perp(v)|_M^2 = a^T H a. A rotation may be about any parallel axis: the translations
+    ``others`` (normal to it) are added with the least-squares coefficients
+    c = -(H_oo)^-1 H_oj. Returns (ok, a) with a the coefficients of the motion found."""
+    a = np.zeros(len(G))
+    a[j] = 1.0
+    nv = float(G[j, j])
     if nv <= 0:
-        return False, v
-    if d >= 3:
-        others = [c for c in range(3) if c != d - 3]
-        A = np.column_stack([perp(R[:, c]) for c in others])
-        b = perp(v)
-        MA = M @ A
-        c = np.linalg.lstsq(A.T @ MA, -(MA.T @ b), rcond=None)[0]
-        v = v + R[:, others] @ c
-    res = perp(v)
-    return float(res @ (M @ res)) <= tol * tol * nv, v
+        return False, a
+    if others:
+        o = np.asarray(others)
+        a[o] = np.linalg.lstsq(H[np.ix_(o, o)], -H[o, j], rcond=None)[0]
+    return float(a @ H @ a) <= tol * tol * nv, a
 
 
 def free_motions(system: System, result: ModalResult, groups=None, tol: float = 1e-4) -> list[str]:
@@ -77,6 +73,10 @@ def free_motions(system: System, result: ModalResult, groups=None, tol: float = 
     directions each (translations, rotations about the global axes through the origin, x =
     shaft axis). A candidate that lies in the rigid subspace and is independent of the ones
     already taken is named, until the subspace is spanned; what is left is "unnamed motion".
+
+    All candidate motions are stacked in C (n, 6 m) and multiplied by M once; every test is
+    then small dense algebra on their coefficients (Gram matrices G = C^T M C and
+    P = phi^T M C), the same M inner products as testing each candidate vector by itself.
     """
     rig = np.flatnonzero(result.rigid)
     if not len(rig):
@@ -94,22 +94,34 @@ def free_motions(system: System, result: ModalResult, groups=None, tol: float = 
         if 1 < len(idx) < len(bodies):
             cands.append(("+".join(sorted(g)), idx))
     cands.append(("all bodies", None))
-    taken, names = [], []
-    for label, idx in cands:
+    blocks = []
+    for _, idx in cands:
         if idx is None:
-            R = system.rigid_body_vectors()
+            blocks.append(system.rigid_body_vectors())
         else:
-            R = sum(system.rigid_body_vectors(body=i) for i in idx)
+            blocks.append(sum(system.rigid_body_vectors(body=i) for i in idx))
+    C = np.hstack(blocks)
+    del blocks
+    MC = np.asarray(M @ C)
+    G = C.T @ MC
+    P = phi.T @ MC
+    del C, MC
+    G = 0.5 * (G + G.T)
+    H = G - P.T @ P
+    taken, names = [], []
+    for k, (label, _) in enumerate(cands):
         for d in range(6):
-            ok, v = _in_span(phi, M, R, d, tol)
+            j = 6 * k + d
+            others = [6 * k + c for c in range(3) if c != d - 3] if d >= 3 else []
+            ok, a = _in_span(H, G, j, others, tol)
             if not ok:
                 continue
             for q in taken:
-                v = v - q * (q @ (M @ v))
-            nv = float(v @ (M @ v))
-            if nv <= 1e-6 * float(R[:, d] @ (M @ R[:, d])):
+                a = a - q * (q @ G @ a)
+            nv = float(a @ G @ a)
+            if nv <= 1e-6 * float(G[j, j]):
                 continue
-            taken.append(v / np.sqrt(nv))
+            taken.append(a / np.sqrt(nv))
             names.append(f"{label}: {_WORDS[DIRECTIONS[d]]}")
             if len(names) == len(rig):
                 return names

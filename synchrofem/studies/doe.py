@@ -377,6 +377,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         summary["parity"] = [_parity(sp, outdir, config, progress) for sp in specs]
     atomic_write_json(outdir / "summary.json", summary)
     atomic_write_text(outdir / "summary.md", summary_markdown(summary))
+    summary["figures"] = [str(f) for f in figures(outdir)]
     return summary
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import multiprocessing
+from functools import partial
 from pathlib import Path
 
 import meshio
@@ -29,8 +30,10 @@ from synchrofem import catalog
 from synchrofem import mesh as meshes
 from synchrofem.assembly import build_system, case_model
 from synchrofem.catalog import material
+from synchrofem.doe.runner import map_processes
 from synchrofem.errors import InputError
 from synchrofem.fe import shapes
+from synchrofem.fe.eigen import limit_threads
 from synchrofem.fe.modal import solve_modal
 from synchrofem.fe.singular import check_mechanism
 from synchrofem.fe.solid import solid_model
@@ -226,47 +229,92 @@ def case_key(kind, params, n_flexible) -> str:
     return f"{kind}-{params_hash([kind, params, n_flexible, geometry_params(kind, params)])}"
 
 
+def chains(todo) -> list[list[tuple[str, dict]]]:
+    """The cases grouped into chains that run in order in one process: a part's mesh sizes
+    (refinement stops once converged) and the cases sharing one mesh (the free-free assembly
+    and the same assembly on each shaft configuration: the model is built once). Chains are
+    independent of each other; within a chain the order of ``todo`` is kept."""
+    groups: dict = {}
+    for kind, params in todo:
+        if kind == "ring":
+            key = ("ring",)
+        elif kind == "part":
+            key = ("part", params["name"], params["part"])
+        else:
+            key = (params["name"], params["state"], params["size_mm"],
+                   params.get("detail", "axisym"))
+        groups.setdefault(key, []).append((kind, params))
+    return list(groups.values())
+
+
+def _chain_cost(chain) -> float:
+    """Rough relative cost, to start the longest chains first (full-detail assemblies)."""
+    weight = {"ring": 0.01, "part": 0.1, "assembly": 1.0, "shafts": 1.0}
+    return sum(weight[k] * (3.0 if p.get("detail") == "full" else 1.0) for k, p in chain)
+
+
+def run_chain(config: dict, outdir: Path, store: ResultStore, chain, threads: int | None = None
+              ) -> list[tuple[str, dict | None]]:
+    """Solve (or find in ``store``) every case of one chain in order; each finished case is
+    stored at once. Returns [(key, result or None when refinement had converged)].
+    ``threads``: MKL / OpenBLAS threads of this process (a worker of a parallel run: 1)."""
+    if threads:
+        limit_threads(threads)
+    n_flex = int(config["modes"])
+    tol = float(config["convergence_tol"])
+    models = _Models()
+    f1: list = []
+    out = []
+    for kind, params in chain:
+        key = case_key(kind, params, n_flex)
+        if kind == "part" and len(f1) > 1 and abs(f1[-1] / f1[-2] - 1) < tol:
+            out.append((key, None))                  # finer sizes not needed
+            continue
+        res = store.get(key)
+        if res is None:
+            res = (_ring_case(config, params["size_mm"]) if kind == "ring"
+                   else _syn_case(outdir, key, kind, params, n_flex, models))
+            if not res.get("skipped"):
+                store.put(key, {"kind": kind, "key": key, **res})
+        if kind == "part" and not res.get("skipped"):
+            f1.append(res["first_flexible_hz"])
+        out.append((key, res))
+    return out
+
+
 def run(config: dict, outdir: Path, progress: bool = True) -> dict:
+    """Every case of ``config`` (chains of :func:`chains`; ``workers`` > 1 runs chains in that
+    many processes, longest first, one MKL / OpenBLAS thread each), then tables and figures."""
     outdir = Path(outdir)
     store = ResultStore(outdir / "cases")
     todo = cases(config)
     n_flex = int(config["modes"])
     atomic_write_json(outdir / "index.json", [case_key(k, p, n_flex) for k, p in todo])
     bar = Progress(len(todo), "modal") if progress else None
-    tol = float(config["convergence_tol"])
-    history: dict = {}
-    models = _Models()
-    done = skipped = errors = 0
-    for kind, params in todo:
-        key = case_key(kind, params, n_flex)
-        conv = (params.get("name"), params.get("part"))
-        res = None
-        if kind == "part" and history.get(conv, {}).get("converged"):
-            pass                                     # finer sizes not needed
-        elif key in store:
-            res = store.get(key)
-        else:
-            res = (_ring_case(config, params["size_mm"]) if kind == "ring"
-                   else _syn_case(outdir, key, kind, params, n_flex, models))
-            if not res.get("skipped"):
-                store.put(key, {"kind": kind, "key": key, **res})
-        if res is not None and kind == "part" and not res.get("skipped"):
-            h = history.setdefault(conv, {"f": []})
-            h["f"].append(res["first_flexible_hz"])
-            if len(h["f"]) > 1 and abs(h["f"][-1] / h["f"][-2] - 1) < tol:
-                h["converged"] = True
-        skipped += bool(res and res.get("skipped"))
-        errors += bool(res and res.get("error"))
-        done += res is not None and not res.get("skipped")
-        if bar:
-            what = params.get("part") or params.get("state") or ""
-            bar.advance(note=f"{kind} {params.get('name', '')} {what} "
-                        f"{params.get('shafts') or ''}")
-    models = None
+    counts = {"done": 0, "skipped": 0, "errors": 0}
+
+    def finished(_, chain, results):
+        for (kind, params), (_, res) in zip(chain, results):
+            counts["skipped"] += bool(res and res.get("skipped"))
+            counts["errors"] += bool(res and res.get("error"))
+            counts["done"] += res is not None and not res.get("skipped")
+            if bar:
+                what = params.get("part") or params.get("state") or ""
+                bar.advance(note=f"{kind} {params.get('name', '')} {what} "
+                            f"{params.get('shafts') or ''}")
+
+    groups = sorted(chains(todo), key=_chain_cost, reverse=True)
+    workers = min(int(config.get("workers", 1)), len(groups))
+    if workers > 1:
+        map_processes(partial(run_chain, config, outdir, store, threads=1),
+                      [(i, g) for i, g in enumerate(groups)], workers, finished)
+    else:
+        for i, g in enumerate(groups):
+            finished(i, g, run_chain(config, outdir, store, g))
     tables = write_tables(outdir, config)
     figs = figures(outdir)
-    return {"cases": done, "skipped": skipped, "mechanisms": errors, **tables,
-            "figures": [str(f) for f in figs]}
+    return {"cases": counts["done"], "skipped": counts["skipped"],
+            "mechanisms": counts["errors"], **tables, "figures": [str(f) for f in figs]}
 
 
 # ---------------------------------------------------------------------------------------------

@@ -139,6 +139,7 @@ MODAL = Schema({
     **COMMON,
     "modes": _integer(1, MAX_MODES, required=True, help="flexible modes beyond the rigid ones"),
     "synchronizers": _synchronizers(required=True),
+    "workers": _integer(1, MAX_WORKERS, help="processes, one thread each (default 1)"),
     "convergence_sizes_mm": Field(list, required=True, min_items=1, items=_SIZE_MM),
     "convergence_tol": _number(0.0, 1.0, required=True, low_open=True,
                                help="relative change of the first flexible frequency"),
