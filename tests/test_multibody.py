@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from synchrofem.errors import InputError
-from synchrofem.multibody.elements import Actuator, Contact, Spring
+from synchrofem.multibody.elements import Actuator, ConstantTorque, Contact, Spring
 from synchrofem.multibody.geometry import CirclePolyline, ConvexPolygons, LinearGap
-from synchrofem.multibody.integrate import simulate
+from synchrofem.multibody.integrate import N_ENERGY, jacobian, rhs, simulate
 from synchrofem.multibody.laws import Friction, Penalty, Tabulated, normal_force
 from synchrofem.multibody.mobility import Joint, gruebler_kutzbach, mobility
 from synchrofem.multibody.system import SystemBuilder
@@ -225,3 +225,83 @@ def test_elastic_plastic_friction_holds_a_stuck_force_without_creep():
     reg = _pushed_block(Friction(mu, 1e-4), push, 0.5)
     creep = reg.coordinate("x")[-1] - reg.coordinate("x")[np.searchsorted(reg.t, 0.25)]
     assert creep > 0.1 * 0.25 * 1e-4 * F / (mu * W)
+
+
+def _jacobian_test_system():
+    """Three bodies (x1, x2, th) with one element of every type: actuator, preloaded spring,
+    drag torque, linear-gap contacts (penalty + regularized friction; tabulated law +
+    two-direction elastic-plastic friction, as a cone face), a polygon pair (flat faces
+    overlapping) and a circle on the flat segment of a polyline, both elastic-plastic."""
+    b = SystemBuilder()
+    ix = b.rigid("b1", {"x1": 0.3, "th": 2e-3})
+    ix.update(b.rigid("b2", {"x2": 0.2}))
+    i1, i2, it = ix["x1"], ix["x2"], ix["th"]
+    ep = Friction(0.15, 1e-4, stiffness_N_m=5e6, damping_Ns_m=40.0, relaxation_s=2e-5)
+    b.add(Actuator("push", np.array([i1]), np.array([1.0]), lambda t: 50.0 + 100.0 * t))
+    b.add(Spring("spring", np.array([i1, i2]), np.array([1.0, -1.0]), 2e4, 30.0, 1e-3))
+    b.add(ConstantTorque("drag", np.array([it]), np.array([1.0]), 0.7, 0.05, offset=0.01))
+    b.add(Contact("wall", LinearGap([i1, it], [-1.0, 0.0], 1e-4, [[0.0], [0.04]]),
+                  Penalty(1e7, 300.0), Friction(0.1, 0.02)))
+    b.add(Contact("cone", LinearGap([i1, i2, it], [-1.0, 1.0, 0.0], 2e-4,
+                                    [[0.0, -1.0], [0.0, 1.0], [0.03, 0.0]]),
+                  Tabulated((0.0, 2e-6, 1e-5, 1e-3), (0.0, 5.0, 60.0, 9e3), 200.0), ep,
+                  friction_scale=lambda p: 9.0, arm=lambda p: 1.1))
+    # x1 = 1.03e-4, x2 = -1e-4, th = 0.05 (the test's state): the square B overlaps A by
+    # 2 um along +x (flat faces), the circle sits 0.5 um deep on the first (flat) segment
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) * 1e-2
+    b.add(Contact("teeth", ConvexPolygons([i2, it], [[1.0, 0.0], [0.0, 0.02]],
+                                          [1e-2 - 2e-6 + 1e-4, 0.0], sq, sq),
+                  Penalty(2e6, 50.0), ep, count=3))
+    b.add(Contact("ball", CirclePolyline([i1, i2], np.eye(2), [0.0, 3.1e-3 - 5e-7], 3e-3,
+                                         [[-1e-2, 0.0], [1e-2, 0.0], [2e-2, 1e-2]]),
+                  Penalty(3e6, 80.0), ep))
+    return b.build()
+
+
+@pytest.mark.parametrize("z_scale", [0.2, 3.0], ids=["stick", "slip"])
+def test_analytic_jacobian_matches_central_differences(z_scale):
+    """The analytic Jacobian (integrate.jacobian) against a central difference of the
+    right-hand side in every q, v and z column, rows q', v', z' (the energy states do not
+    feed back), with every contact closed (penetrations above and below the damping ramp
+    of the normal law) and the elastic tangential displacements z inside the slip limit
+    (stick) or beyond it (slip: capped force and plastic return). Inside one feature of the
+    geometry (flat faces, the circle on a segment) the contact normals do not turn, so the
+    Jacobian is exact and the relative error is roundoff-limited; friction_scale and arm are
+    constant here (the Jacobian leaves out their derivatives in p)."""
+    s = _jacobian_test_system()
+    n, nz = s.n, s.n_friction_states
+    q = np.zeros(n)                  # every contact closed
+    q[s.index("x1")], q[s.index("x2")], q[s.index("th")] = 1.03e-4, -1e-4, 0.05
+    v = np.zeros(n)
+    v[s.index("x1")], v[s.index("x2")], v[s.index("th")] = 0.02, -0.01, 0.3
+    for e in s.elements:
+        if hasattr(e, "geometry"):
+            assert e.geometry.gap(q) < 0, e.name
+    rng = np.random.default_rng(1)
+    y = np.concatenate([q, v, np.zeros(N_ENERGY), np.zeros(nz)])
+    # z: z_scale x the slip limit mu N / k_t of each contact (N at the state above)
+    for i, zs in s.friction_slots:
+        e = s.elements[i]
+        g, a, _ = e.geometry.evaluate(q)
+        n1 = normal_force(e.law, -g, -float(a @ v[e.geometry.idx]))[0] * e.count
+        zmax = e.friction.mu * n1 * e.friction_scale(-g) / e.friction.stiffness_N_m
+        d = rng.normal(size=zs.stop - zs.start)
+        y[2 * n + N_ENERGY + zs.start:2 * n + N_ENERGY + zs.stop] = z_scale * zmax * d / \
+            np.linalg.norm(d)
+    J = jacobian(s, 0.1, y)
+    cols = list(range(2 * n)) + list(range(2 * n + N_ENERGY, 2 * n + N_ENERGY + nz))
+    rows = list(range(2 * n)) + list(range(2 * n + N_ENERGY, 2 * n + N_ENERGY + nz))
+    scale = np.abs(y) * 1e-7 + np.concatenate([np.full(n, 1e-11), np.full(n, 1e-8),
+                                               np.zeros(N_ENERGY), np.full(nz, 1e-13)])
+    fd = np.zeros_like(J)
+    for c in cols:
+        h = scale[c]
+        yp, ym = y.copy(), y.copy()
+        yp[c] += h
+        ym[c] -= h
+        fd[:, c] = (rhs(s, 0.1, yp) - rhs(s, 0.1, ym)) / (2 * h)
+    Ja, Jf = J[np.ix_(rows, cols)], fd[np.ix_(rows, cols)]
+    row_scale = np.abs(Jf).max(axis=1, keepdims=True)
+    assert np.all(row_scale > 0)
+    err = np.abs(Ja - Jf) / row_scale
+    assert err.max() < 1e-6, (err.max(), np.unravel_index(err.argmax(), err.shape))

@@ -36,7 +36,14 @@ from functools import cached_property
 
 import numpy as np
 
-from synchrofem.multibody.laws import Friction, elastic_plastic, friction_factor, normal_force
+from synchrofem.multibody.laws import (
+    Friction,
+    elastic_plastic,
+    fdot,
+    friction_factor,
+    normal_force,
+    plastic_rate,
+)
 
 
 @dataclass
@@ -65,10 +72,24 @@ class Actuator:
     a_loc: np.ndarray
     force: object                     # callable t -> N
 
+    @cached_property
+    def _terms(self) -> tuple[tuple[int, float], ...]:
+        return tuple(zip(self._i, self._a))
+
+    @cached_property
+    def _i(self) -> list[int]:
+        return np.asarray(self.idx).tolist()
+
+    @cached_property
+    def _a(self) -> list[float]:
+        return np.asarray(self.a_loc, float).tolist()
+
     def apply(self, t, q, v, acc: Accumulator) -> None:
         F = float(self.force(t))
-        acc.f[self.idx] += self.a_loc * F
-        acc.external += F * float(self.a_loc @ v[self.idx])
+        f = acc.f
+        for i, ai in self._terms:
+            f[i] += ai * F
+        acc.external += F * fdot(self._a, [v[i] for i in self._i])
 
     def energy(self, q) -> float:
         return 0.0
@@ -83,10 +104,24 @@ class Spring:
     preload_N: float = 0.0
     s0: float = 0.0
 
+    @cached_property
+    def _terms(self) -> tuple[tuple[int, float], ...]:
+        return tuple(zip(self._i, self._a))
+
+    @cached_property
+    def _i(self) -> list[int]:
+        return np.asarray(self.idx).tolist()
+
+    @cached_property
+    def _a(self) -> list[float]:
+        return np.asarray(self.a_loc, float).tolist()
+
     def apply(self, t, q, v, acc: Accumulator) -> None:
-        s = float(self.a_loc @ q[self.idx]) + self.s0
+        s = fdot(self._a, [q[i] for i in self._i]) + self.s0
         F = self.preload_N - self.stiffness_N_m * s
-        acc.f[self.idx] += self.a_loc * F
+        f = acc.f
+        for i, ai in self._terms:
+            f[i] += ai * F
         if acc.dq is not None:
             acc.dq[np.ix_(self.idx, self.idx)] -= self.stiffness_N_m * np.outer(self.a_loc,
                                                                                  self.a_loc)
@@ -111,11 +146,25 @@ class ConstantTorque:
     eps: float
     offset: float = 0.0              # velocity of the frame: phi acts on a . v + offset
 
+    @cached_property
+    def _terms(self) -> tuple[tuple[int, float], ...]:
+        return tuple(zip(self._i, self._a))
+
+    @cached_property
+    def _i(self) -> list[int]:
+        return np.asarray(self.idx).tolist()
+
+    @cached_property
+    def _a(self) -> list[float]:
+        return np.asarray(self.a_loc, float).tolist()
+
     def apply(self, t, q, v, acc: Accumulator) -> None:
-        w = float(self.a_loc @ v[self.idx])
+        w = float(fdot(self._a, [v[i] for i in self._i]))
         phi, dphi = friction_factor(w + self.offset, self.eps, acc.dv is not None)
         F = -self.torque * float(phi[0])
-        acc.f[self.idx] += self.a_loc * F
+        f = acc.f
+        for i, ai in self._terms:
+            f[i] += ai * F
         if acc.dv is not None:
             acc.dv[np.ix_(self.idx, self.idx)] -= self.torque * float(dphi[0, 0]) * np.outer(
                 self.a_loc, self.a_loc)
@@ -157,8 +206,7 @@ class Contact:
         """Number of elastic-plastic friction states (0: none, or regularized friction)."""
         if self.friction is None or not self.friction.elastic_plastic:
             return 0
-        q = np.zeros(int(np.max(self.geometry.idx)) + 1)
-        return int(self.geometry.evaluate(q)[2].shape[1])
+        return self.tangent_count
 
     def tangential_energy(self, z: np.ndarray) -> float:
         """k_t |z|^2 / 2 of the contact's elastic tangential displacement z."""
@@ -169,16 +217,30 @@ class Contact:
         idx = self.geometry.idx
         return np.ix_(idx, idx)
 
+    @cached_property
+    def _frictional(self) -> bool:
+        return self.friction is not None and self.tangent_count > 0 and self.friction.mu > 0.0
+
+    @cached_property
+    def tangent_count(self) -> int:
+        """Number of slip directions (columns of w) of the geometry."""
+        q = np.zeros(int(np.max(self.geometry.idx)) + 1)
+        return int(self.geometry.evaluate(q)[2].shape[1])
+
+    @cached_property
+    def _idx(self) -> list[int]:
+        return self.geometry.idx.tolist()
+
     def relax(self, acc: Accumulator, zs: slice) -> None:
         """Open contact: z' = -z / tau, D = k_t |z|^2 / tau (no force)."""
         tau = self.friction.relaxation_s
         if acc.dz_dz is not None:
             acc.dz_dz[zs, zs] -= np.eye(zs.stop - zs.start) / tau
-        z = acc.z[zs]
-        if not z.any():                  # z' = 0 (zdot starts at zero)
+        z = [float(x) for x in acc.z[zs]]        # acc.z: an array or a list
+        if not any(z):                   # z' = 0 (zdot starts at zero)
             return
-        acc.zdot[zs] = -z / tau
-        acc.friction += self.friction.stiffness_N_m * float(z @ z) / tau
+        acc.zdot[zs] = [-x / tau for x in z]
+        acc.friction += self.friction.stiffness_N_m * fdot(z, z) / tau
 
     def apply(self, t, q, v, acc: Accumulator, zs: slice | None = None,
               closed: bool | None = None) -> None:
@@ -186,98 +248,120 @@ class Contact:
         friction states; ``closed``: the friction mode of the integration segment (the
         integrator switches it at the located gap events, so that z' is smooth within a
         segment; None: from the sign of the gap). Open: z relaxes, no friction force; closed:
-        the elastic-plastic law, with N = 0 while the gap is not yet (or no longer) shut."""
-        g, a, w = self.geometry.evaluate(q)
-        if closed is None:
-            closed = g < 0.0
+        the elastic-plastic law, with N = 0 while the gap is not yet (or no longer) shut.
+
+        The force loop runs on plain floats (the contact's few local coordinates); the
+        Jacobians, only when ``acc.dq`` is set, are assembled with numpy from the same
+        values."""
+        geo = self.geometry
         if zs is None and self.friction is not None and self.friction.elastic_plastic:
             raise ValueError(f"contact {self.name!r}: an elastic-plastic friction law needs its "
                              "state slice zs")
+        # the frame (a, w) of an open contact is needed only in the closed friction mode
+        g, a, w = geo.local(q, zs is not None and closed is not None and bool(closed))
+        if closed is None:
+            closed = g < 0.0
         if zs is not None and not closed:
             self.relax(acc, zs)
             zs = None
             fric = False
         else:
-            fric = self.friction is not None and w.shape[1] > 0 and self.friction.mu > 0.0
+            fric = self._frictional
         if g >= 0.0 and zs is None:
             return
-        idx = self.geometry.idx
-        p = max(-g, 0.0)
-        vl = v[idx]
+        idx = self._idx
+        p = -g if g < 0.0 else 0.0
+        vl = [v[i] for i in idx]
         jac = acc.dq is not None
-        ix = self._ix
+        f = acc.f
         c = self.count
         N = dn_dp = dn_dpdot = 0.0
         if g < 0.0:
-            pdot = -float(a @ vl)
+            pdot = -fdot(a, vl)
             n1, dn_dp, dn_dpdot, diss = normal_force(self.law, p, pdot)
             N = c * n1
-            acc.f[idx] += a * N
+            for i, ai in zip(idx, a):
+                f[i] += ai * N
             acc.damping += c * diss
             if jac:
-                acc.dq[ix] -= c * dn_dp * np.outer(a, a)
-                acc.dv[ix] -= c * dn_dpdot * np.outer(a, a)
+                aa = np.outer(a, a)
+                acc.dq[self._ix] -= c * dn_dp * aa
+                acc.dv[self._ix] -= c * dn_dpdot * aa
         if not fric or (zs is None and N == 0.0):
             if zs is not None:              # closed mode, frictionless: z relaxes
                 self.relax(acc, zs)
             return
         arm = self.arm(p)
         if arm != 1.0:
-            w = w.copy()
-            w[:, 0] *= arm
+            w = [[x * arm for x in w[0]], *w[1:]]
         fs = self.friction_scale(p)
         mu_n = self.friction.mu * N * fs
-        vt = w.T @ vl
+        vt = [fdot(col, vl) for col in w]
         if zs is not None:
-            self._elastic_plastic(acc, zs, idx, w, vt, mu_n,
-                                  self.friction.mu * c * fs * dn_dp * a,
-                                  self.friction.mu * c * fs * dn_dpdot * a, jac)
+            self._elastic_plastic(acc, zs, idx, w, vt, mu_n, c * fs * dn_dp,
+                                  c * fs * dn_dpdot, a, jac)
             return
-        phi, dphi = friction_factor(vt, self.friction.eps_m_s, jac)
-        acc.f[idx] -= mu_n * (w @ phi)
-        acc.friction += mu_n * float(phi @ vt)
+        wm = np.array(w).T
+        phi, dphi = friction_factor(np.array(vt), self.friction.eps_m_s, jac)
+        for i, x in zip(idx, (mu_n * (wm @ phi)).tolist()):
+            f[i] -= x
+        acc.friction += mu_n * float(phi @ np.array(vt))
         if jac:
-            acc.dv[ix] -= mu_n * (w @ dphi @ w.T)
+            ix = self._ix
+            acc.dv[ix] -= mu_n * (wm @ dphi @ wm.T)
             scale = self.friction.mu * c * fs
-            wphi = w @ phi
+            wphi = wm @ phi
             acc.dq[ix] += scale * dn_dp * np.outer(wphi, a)
             acc.dv[ix] += scale * dn_dpdot * np.outer(wphi, a)
 
-    def _elastic_plastic(self, acc, zs, idx, w, vt, mu_n, dmun_dp_a, dmun_dpdot_a, jac):
-        """T = -(k_t z + c_t v_t) along w, capped at |T| <= mu N; d(mu N)/dq = -dmun_dp_a,
-        d(mu N)/dv = -dmun_dpdot_a (p = -g, dp/dq = -a)."""
+    def _elastic_plastic(self, acc, zs, idx, w, vt, mu_n, dn_dp, dn_dpdot, a, jac):
+        """T = -(k_t z + c_t v_t) along w (columns, plain floats), capped at |T| <= mu N;
+        d(mu N)/dq = -mu dn_dp a, d(mu N)/dv = -mu dn_dpdot a (p = -g, dp/dq = -a; dn_*
+        include count and friction scale)."""
         fr = self.friction
-        kt, ct = fr.stiffness_N_m, fr.damping_Ns_m
-        z = acc.z[zs]
-        pr = elastic_plastic(z, vt, mu_n / kt, fr.relaxation_s, jac)
-        T = -(kt * z + ct * vt)
-        size = math.sqrt(float(T @ T))
+        kt, ct, tau = fr.stiffness_N_m, fr.damping_Ns_m, fr.relaxation_s
+        z = [float(x) for x in acc.z[zs]]        # acc.z: an array or a list
+        zdot, _, _ = plastic_rate(z, vt, mu_n / kt, tau)
+        T = [-(kt * zi + ct * vi) for zi, vi in zip(z, vt)]
+        size = math.sqrt(fdot(T, T))
         capped = size > mu_n
         if capped:
-            u = T / size if size > 0.0 else np.zeros(len(z))
-            T = mu_n * u
-        acc.f[idx] += w @ T
-        acc.zdot[zs] = pr.zdot
+            u = [x / size for x in T] if size > 0.0 else [0.0] * len(z)
+            T = [mu_n * x for x in u]
+        f = acc.f
+        if len(T) == 1:
+            t0 = T[0]
+            for i, wi in zip(idx, w[0]):
+                f[i] += wi * t0
+        else:
+            for j, i in enumerate(idx):
+                f[i] += fdot([col[j] for col in w], T)
+        acc.zdot[zs] = zdot
         # D = -T . v_t - d/dt (k_t |z|^2 / 2)
-        acc.friction += -float(T @ vt) - kt * float(z @ pr.zdot)
+        acc.friction += -fdot(T, vt) - kt * fdot(z, zdot)
         if not jac:
             return
+        pr = elastic_plastic(np.array(z), np.array(vt), mu_n / kt, tau, True)
+        wm = np.array(w).T
+        a = np.asarray(a)
         k = len(z)
         cols = np.arange(zs.start, zs.stop)
-        gq, gv = -dmun_dp_a, -dmun_dpdot_a           # d(mu N)/dq, d(mu N)/dv (local)
+        gq, gv = -fr.mu * dn_dp * a, -fr.mu * dn_dpdot * a    # d(mu N)/dq, d(mu N)/dv (local)
         a_z = -kt * np.eye(k)                         # d T / dz, d T / dv_t, d T / d(mu N)
         a_v = -ct * np.eye(k)
         a_m = np.zeros(k)
         if capped:
-            proj = (mu_n / size) * (np.eye(k) - np.outer(u, u)) if size > 0.0 else \
+            un = np.array(u)
+            proj = (mu_n / size) * (np.eye(k) - np.outer(un, un)) if size > 0.0 else \
                 np.zeros((k, k))
-            a_z, a_v, a_m = proj @ a_z, proj @ a_v, u
+            a_z, a_v, a_m = proj @ a_z, proj @ a_v, un
         ix = self._ix
-        acc.dv[ix] += w @ a_v @ w.T + np.outer(w @ a_m, gv)
-        acc.dq[ix] += np.outer(w @ a_m, gq)
-        acc.df_dz[np.ix_(idx, cols)] += w @ a_z
-        acc.dz_dq[np.ix_(cols, idx)] += np.outer(pr.dzmax / kt, gq)
-        acc.dz_dv[np.ix_(cols, idx)] += pr.dv @ w.T + np.outer(pr.dzmax / kt, gv)
+        gidx = self.geometry.idx
+        acc.dv[ix] += wm @ a_v @ wm.T + np.outer(wm @ a_m, gv)
+        acc.dq[ix] += np.outer(wm @ a_m, gq)
+        acc.df_dz[np.ix_(gidx, cols)] += wm @ a_z
+        acc.dz_dq[np.ix_(cols, gidx)] += np.outer(pr.dzmax / kt, gq)
+        acc.dz_dv[np.ix_(cols, gidx)] += pr.dv @ wm.T + np.outer(pr.dzmax / kt, gv)
         acc.dz_dz[np.ix_(cols, cols)] += pr.dz
 
     def energy(self, q) -> float:

@@ -27,11 +27,22 @@ are the piece boundaries, reported through :meth:`feature` for event location.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from synchrofem.errors import InputError
+from synchrofem.multibody.laws import fdot
+
+
+def _distinct(idx) -> np.ndarray:
+    """The coordinate indices of a geometry; each at most once (a coordinate listed twice
+    would take its force twice in the force loop but once in the Jacobian: merge them)."""
+    idx = np.asarray(idx, np.int64)
+    if len(set(idx.tolist())) != len(idx):
+        raise InputError("idx", f"coordinates must be distinct, got {idx.tolist()}")
+    return idx
 
 
 def _rot90(n: np.ndarray) -> np.ndarray:
@@ -48,16 +59,30 @@ class LinearGap:
     w_loc: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def __post_init__(self):
-        object.__setattr__(self, "idx", np.asarray(self.idx, np.int64))
+        object.__setattr__(self, "idx", _distinct(self.idx))
         object.__setattr__(self, "a_loc", np.asarray(self.a_loc, float))
         w = np.asarray(self.w_loc, float)
         if w.size == 0:
             w = np.zeros((len(self.idx), 0))
         object.__setattr__(self, "w_loc", w.reshape(len(self.idx), -1))
+        # plain-float copies for :meth:`local` (the force loop runs on Python floats)
+        object.__setattr__(self, "_local", (self.a_loc.tolist(), self.w_loc.T.tolist()))
+        object.__setattr__(self, "_i_f", self.idx.tolist())
+        object.__setattr__(self, "_a_f", self.a_loc.tolist())
 
     def evaluate(self, q: np.ndarray):
         """(g, a_loc, w_loc) at q."""
-        return float(self.a_loc @ q[self.idx]) + self.g0, self.a_loc, self.w_loc
+        return self.gap(q), self.a_loc, self.w_loc
+
+    def gap(self, q) -> float:
+        """g at q (an array or a list: the force loop passes Python lists)."""
+        return fdot(self._a_f, [q[i] for i in self._i_f]) + self.g0
+
+    def local(self, q, frame_if_open: bool = True):
+        """(g, a, tangent columns) as Python floats / lists (the same values as
+        :meth:`evaluate`; ``frame_if_open`` False: (g, None, None) where g >= 0)."""
+        a, w = self._local
+        return self.gap(q), a, w
 
     def feature(self, q: np.ndarray) -> int:
         return 0
@@ -95,7 +120,7 @@ class ConvexPolygons:
     period: float = 0.0            # > 0: P[1] is wrapped into [0, period) (a tooth row)
 
     def __post_init__(self):
-        object.__setattr__(self, "idx", np.asarray(self.idx, np.int64))
+        object.__setattr__(self, "idx", _distinct(self.idx))
         object.__setattr__(self, "B_loc", np.asarray(self.B_loc, float).reshape(2, -1))
         object.__setattr__(self, "P0", np.asarray(self.P0, float).reshape(2))
         a, b = _polygon(self.poly_a), _polygon(self.poly_b)
@@ -107,12 +132,24 @@ class ConvexPolygons:
         object.__setattr__(self, "_pb", b @ axes.T)
         object.__setattr__(self, "_box_a", (a.min(axis=0), a.max(axis=0)))
         object.__setattr__(self, "_box_b", (b.min(axis=0), b.max(axis=0)))
+        # plain floats of the bounding boxes and B for the fast path (:meth:`local`)
+        object.__setattr__(self, "_box_f", tuple(x.tolist() for x in
+                                                 (*self._box_a, *self._box_b)))
+        object.__setattr__(self, "_B_cols", self.B_loc.T.tolist())
+        object.__setattr__(self, "_axes_sign", (self._axes, self._pa.max(axis=0),
+                                                self._pa.min(axis=0), self._pb.max(axis=0),
+                                                self._pb.min(axis=0)))
+        # per axis (n_x, n_y, max_A n, min_A n, max_B n, min_B n) in plain floats
+        object.__setattr__(self, "_axis_rows", tuple(zip(*(x.tolist() for x in (
+            axes[:, 0], axes[:, 1], *self._axes_sign[1:])))))
+        object.__setattr__(self, "_pos_terms", (tuple(self.idx.tolist()),
+                                                tuple(map(tuple, self.B_loc.tolist())),
+                                                tuple(self.P0.tolist())))
 
     def _overlaps(self, P):
-        ax = self._axes
+        ax, max_a, min_a, max_b0, min_b0 = self._axes_sign
         shift = ax @ P
-        max_a, min_a = self._pa.max(axis=0), self._pa.min(axis=0)
-        max_b, min_b = self._pb.max(axis=0) + shift, self._pb.min(axis=0) + shift
+        max_b, min_b = max_b0 + shift, min_b0 + shift
         o1 = max_a - min_b            # B must move along +n by o1 to separate
         o2 = max_b - min_a            # ... or along -n by o2
         return o1, o2
@@ -134,19 +171,61 @@ class ConvexPolygons:
         n[k] = 1.0 if above[k] >= below[k] else -1.0
         return float(sep[k]), n
 
+    def _position_f(self, q) -> tuple[float, float]:
+        """:meth:`position` in plain floats (q an array or a list)."""
+        idx, (b0, b1), (c0, c1) = self._pos_terms
+        qs = [q[i] for i in idx]
+        p0 = fdot(b0, qs) + c0
+        p1 = fdot(b1, qs) + c1
+        if self.period > 0:
+            p1 = p1 % self.period
+        return float(p0), float(p1)
+
+    def _gap_normal(self, q) -> tuple[float, float, float]:
+        """(g, n_x, n_y): the gap and the unit normal (from A to B) in the plane, in plain
+        floats. Apart along a box axis, that axis is the normal (continuous with the
+        polygons' own normal where an axis-parallel face touches first, e.g. a tooth flank);
+        overlapping boxes: the separating-axis test, overlap along axis n
+        o(n) = min(max_A n - min_B n, max_B n - min_A n), the least one (the first of
+        equal ones) and its sign."""
+        p0, p1 = self._position_f(q)
+        alo0, alo1, ahi0, ahi1, blo0, blo1, bhi0, bhi1 = (*self._box_f[0], *self._box_f[1],
+                                                          *self._box_f[2], *self._box_f[3])
+        below0, below1 = alo0 - (bhi0 + p0), alo1 - (bhi1 + p1)
+        above0, above1 = (blo0 + p0) - ahi0, (blo1 + p1) - ahi1
+        sep0, sep1 = max(below0, above0), max(below1, above1)
+        if sep0 >= sep1:             # np.argmax: the first of equal maxima
+            if sep0 > 0.0:
+                return sep0, (1.0 if above0 >= below0 else -1.0), 0.0
+        elif sep1 > 0.0:
+            return sep1, 0.0, (1.0 if above1 >= below1 else -1.0)
+        best = None
+        for n0, n1, max_a, min_a, max_b, min_b in self._axis_rows:
+            shift = n0 * p0 + n1 * p1
+            o1 = max_a - (min_b + shift)          # B must move along +n by o1 to separate
+            o2 = (max_b + shift) - min_a          # ... or along -n by o2
+            o = o1 if o1 <= o2 else o2
+            if best is None or o < best[0]:
+                best = (o, n0, n1) if o1 <= o2 else (o, -n0, -n1)
+        o, n0, n1 = best
+        return -o, n0, n1
+
+    def gap(self, q: np.ndarray) -> float:
+        return self._gap_normal(q)[0]
+
+    def local(self, q, frame_if_open: bool = True):
+        """(g, a = B^T n, [B^T t]) in plain floats, t = n rotated by +90 deg
+        (``frame_if_open`` False: (g, None, None) where g >= 0)."""
+        g, n0, n1 = self._gap_normal(q)
+        if g >= 0.0 and not frame_if_open:
+            return g, None, None
+        cols = self._B_cols
+        return (g, [b0 * n0 + b1 * n1 for b0, b1 in cols],
+                [[b1 * n0 - b0 * n1 for b0, b1 in cols]])
+
     def evaluate(self, q: np.ndarray):
-        P = self.position(q)
-        box, n_box = self._box_gap(P)
-        if box > 0.0:
-            # apart along a box axis: that axis is the normal (continuous with the polygons'
-            # own normal where an axis-parallel face touches first, e.g. a tooth flank)
-            return box, self.B_loc.T @ n_box, (self.B_loc.T @ _rot90(n_box))[:, None]
-        o1, o2 = self._overlaps(P)
-        o = np.minimum(o1, o2)
-        k = int(np.argmin(o))
-        n = self._axes[k] * (1.0 if o1[k] <= o2[k] else -1.0)
-        g = -float(o[k])
-        return g, self.B_loc.T @ n, (self.B_loc.T @ _rot90(n))[:, None]
+        g, a, w = self.local(q)
+        return g, np.array(a), np.array(w).T
 
     def normal(self, q: np.ndarray) -> np.ndarray:
         """Contact normal (2D, from A to B) of the least-overlap axis."""
@@ -175,7 +254,7 @@ class CirclePolyline:
     vertices: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "idx", np.asarray(self.idx, np.int64))
+        object.__setattr__(self, "idx", _distinct(self.idx))
         object.__setattr__(self, "B_loc", np.asarray(self.B_loc, float).reshape(2, -1))
         object.__setattr__(self, "P0", np.asarray(self.P0, float).reshape(2))
         v = np.asarray(self.vertices, float)
@@ -184,6 +263,14 @@ class CirclePolyline:
         if not self.radius > 0:
             raise InputError("radius", f"must be > 0, got {self.radius:g}")
         object.__setattr__(self, "vertices", v)
+        e = v[1:] - v[:-1]
+        object.__setattr__(self, "_segments", tuple(zip(*(x.tolist() for x in
+                                                          (v[:-1, 0], v[:-1, 1], e[:, 0],
+                                                           e[:, 1])))))
+        object.__setattr__(self, "_B_cols", self.B_loc.T.tolist())
+        object.__setattr__(self, "_pos_terms", (tuple(self.idx.tolist()),
+                                                tuple(map(tuple, self.B_loc.tolist())),
+                                                tuple(self.P0.tolist())))
 
     def _closest(self, P):
         a, b = self.vertices[:-1], self.vertices[1:]
@@ -194,15 +281,44 @@ class CirclePolyline:
         k = int(np.argmin(d))
         return k, c[k], d[k], t[k]
 
-    def evaluate(self, q: np.ndarray):
-        P = self.B_loc @ q[self.idx] + self.P0
-        k, c, d, _ = self._closest(P)
+    def _gap_normal(self, q) -> tuple[float, float, float]:
+        """(g, n_x, n_y) in plain floats: distance to the closest segment minus the radius,
+        normal from the closest point to the centre."""
+        idx, (b0, b1), (c0, c1) = self._pos_terms
+        qs = [q[i] for i in idx]
+        px = float(fdot(b0, qs) + c0)
+        py = float(fdot(b1, qs) + c1)
+        best = None
+        for k, (ax, ay, ex, ey) in enumerate(self._segments):
+            t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey)
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+            dx, dy = px - (ax + t * ex), py - (ay + t * ey)
+            d = math.sqrt(dx * dx + dy * dy)
+            if best is None or d < best[0]:      # np.argmin: the first of equal minima
+                best = (d, dx, dy, k)
+        d, dx, dy, k = best
         if d > 0:
-            n = (P - c) / d
-        else:  # centre on the polyline: left normal of the segment
-            e = self.vertices[k + 1] - self.vertices[k]
-            n = _rot90(e / np.linalg.norm(e))
-        return float(d - self.radius), self.B_loc.T @ n, (self.B_loc.T @ _rot90(n))[:, None]
+            return d - self.radius, dx / d, dy / d
+        ax, ay, ex, ey = self._segments[k]       # centre on the polyline: left normal
+        e = math.sqrt(ex * ex + ey * ey)
+        return d - self.radius, -ey / e, ex / e
+
+    def gap(self, q: np.ndarray) -> float:
+        return self._gap_normal(q)[0]
+
+    def local(self, q, frame_if_open: bool = True):
+        """(g, a = B^T n, [B^T t]) in plain floats, t = n rotated by +90 deg
+        (``frame_if_open`` False: (g, None, None) where g >= 0)."""
+        g, n0, n1 = self._gap_normal(q)
+        if g >= 0.0 and not frame_if_open:
+            return g, None, None
+        cols = self._B_cols
+        return (g, [b0 * n0 + b1 * n1 for b0, b1 in cols],
+                [[b1 * n0 - b0 * n1 for b0, b1 in cols]])
+
+    def evaluate(self, q: np.ndarray):
+        g, a, w = self.local(q)
+        return g, np.array(a), np.array(w).T
 
     def feature(self, q: np.ndarray) -> int:
         P = self.B_loc @ q[self.idx] + self.P0

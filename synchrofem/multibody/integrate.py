@@ -55,10 +55,13 @@ def _rhs(sys: System, t, y, jac=False, closed=None):
     n = sys.n
     nz = sys.n_friction_states
     q, v = y[:n], y[n:2 * n]
-    acc = Accumulator(f=-(sys.K @ q) - sys.C @ v if sys.has_elastic else np.zeros(n))
-    if nz:
-        acc.z = y[2 * n + N_ENERGY:]
-        acc.zdot = np.zeros(nz)
+    # the elements run on Python lists (scalar access to a few coordinates each is far
+    # cheaper on lists than on arrays); acc.f is a list here, an array again on return
+    f = (-(sys.K @ q) - sys.C @ v).tolist() if sys.has_elastic else [0.0] * n
+    acc = Accumulator(f=f)
+    if nz:                               # lists, as f (arrays again on return)
+        acc.z = y[2 * n + N_ENERGY:].tolist()
+        acc.zdot = [0.0] * nz
     if jac:
         acc.dq = -sys.K.copy()
         acc.dv = -sys.C.copy()
@@ -69,7 +72,10 @@ def _rhs(sys: System, t, y, jac=False, closed=None):
             acc.dz_dz = np.zeros((nz, nz))
     pos, A, g0 = sys.linear_gaps
     skip = set(pos[(A @ q + g0) >= 0.0].tolist()) if len(pos) else set()
+    q, v = q.tolist(), v.tolist()
     slots = sys.friction_slot_map
+    # an open contact with z = 0 adds nothing (z' = 0, no force): skipped outright
+    zl = acc.z if nz and not jac else None
     for i, e in enumerate(sys.elements):
         zs = slots.get(i)
         if zs is None:
@@ -78,9 +84,13 @@ def _rhs(sys: System, t, y, jac=False, closed=None):
             continue
         mode = None if closed is None else i in closed
         if i in skip and not mode:
-            e.relax(acc, zs)
+            if zl is None or any(zl[zs]):
+                e.relax(acc, zs)
         else:
             e.apply(t, q, v, acc, zs, mode)
+    acc.f = np.array(acc.f)
+    if nz:
+        acc.z, acc.zdot = np.array(acc.z), np.array(acc.zdot)
     return acc
 
 
@@ -90,14 +100,11 @@ def rhs(sys: System, t, y, closed=None) -> np.ndarray:
     n = sys.n
     v = y[n:2 * n]
     acc = _rhs(sys, t, y, closed=closed)
-    dy = np.empty_like(y)
-    dy[:n] = v
-    dy[n:2 * n] = sys.M_inv @ acc.f
-    dy[2 * n:2 * n + N_ENERGY] = (acc.external, acc.friction, acc.damping,
-                                  float(v @ sys.C @ v))
+    d_struct = float(v @ sys.C @ v) if sys.has_elastic else 0.0
+    parts = [v, sys.M_inv @ acc.f, (acc.external, acc.friction, acc.damping, d_struct)]
     if acc.zdot is not None:
-        dy[2 * n + N_ENERGY:] = acc.zdot
-    return dy
+        parts.append(acc.zdot)
+    return np.concatenate(parts)
 
 
 def jacobian(sys: System, t, y, closed=None) -> np.ndarray:
@@ -185,8 +192,10 @@ class Trajectory:
 
 
 def _gap_event(el: Contact, n: int, direction: float, level: float = 0.0):
+    gap = el.geometry.gap
+
     def fun(t, y):
-        return el.geometry.evaluate(y[:n])[0] - level
+        return gap(y[:n]) - level
     fun.terminal = True
     fun.direction = direction
     return fun
@@ -236,7 +245,7 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
         also the set of closed contacts (the friction modes of the segment)."""
         out, shut_set = [], set()
         for e in contacts:
-            shut = closed if e is fired else e.geometry.evaluate(yy[:n])[0] < 0
+            shut = closed if e is fired else e.geometry.gap(yy[:n]) < 0
             out.append(_gap_event(e, n, 1.0 if shut else -1.0, hysteresis_m if shut else 0.0))
             if shut:
                 shut_set.add(position[id(e)])

@@ -211,25 +211,43 @@ class PlasticRate:
     dzmax: np.ndarray | None = None
 
 
+def fdot(a, b) -> float:
+    """a . b of two short sequences of floats (a plain loop: the force loop's vectors have
+    one to four entries, where numpy's call overhead dominates)."""
+    s = 0.0
+    for x, y in zip(a, b):
+        s += x * y
+    return s
+
+
+def plastic_rate(z: list[float], v_t: list[float], z_max: float, tau_s: float
+                 ) -> tuple[list[float], float, float]:
+    """(z', lambda, |z|) of :func:`elastic_plastic` on plain floats (the force loop's path):
+    z' = v_t - lambda z / |z|, lambda = max(0, |z| - z_max) / tau."""
+    nz = math.sqrt(fdot(z, z))
+    if nz == 0.0 or nz - z_max <= 0.0:
+        return list(v_t), 0.0, nz
+    lam = (nz - z_max) / tau_s
+    return [v - lam * (x / nz) for x, v in zip(z, v_t)], lam, nz
+
+
 def elastic_plastic(z: np.ndarray, v_t: np.ndarray, z_max: float, tau_s: float,
                     jac: bool = True) -> PlasticRate:
     """Rate of the elastic tangential displacement z (module docstring) at slip velocity v_t
-    and slip limit z_max = mu N / k_t >= 0."""
+    and slip limit z_max = mu N / k_t >= 0 (values from :func:`plastic_rate`)."""
     z = np.asarray(z, float)
     v_t = np.asarray(v_t, float)
     k = len(z)
-    nz = math.sqrt(float(z @ z))
-    over = nz - z_max
-    if nz == 0.0:          # the limit of z' = v_t - (z - z_max n) / tau at z -> 0
-        dz = -np.eye(k) / tau_s if z_max == 0.0 else np.zeros((k, k))
-        return PlasticRate(v_t.copy(), 0.0, dz, np.eye(k), np.zeros(k))
-    if over <= 0.0:
-        return PlasticRate(v_t.copy(), 0.0, np.zeros((k, k)), np.eye(k), np.zeros(k))
-    n = z / nz
-    lam = over / tau_s
-    zdot = v_t - lam * n
+    zdot, lam, nz = plastic_rate(z.tolist(), v_t.tolist(), z_max, tau_s)
+    zdot = np.array(zdot)
     if not jac:
         return PlasticRate(zdot, lam)
+    if nz == 0.0:          # the limit of z' = v_t - (z - z_max n) / tau at z -> 0
+        dz = -np.eye(k) / tau_s if z_max == 0.0 else np.zeros((k, k))
+        return PlasticRate(zdot, 0.0, dz, np.eye(k), np.zeros(k))
+    if nz - z_max <= 0.0:
+        return PlasticRate(zdot, 0.0, np.zeros((k, k)), np.eye(k), np.zeros(k))
+    n = z / nz
     nn = np.outer(n, n)
     dz = -nn / tau_s - (lam / nz) * (np.eye(k) - nn)
     return PlasticRate(zdot, lam, dz, np.eye(k), n / tau_s)
