@@ -250,3 +250,35 @@ def test_cli_run_sensitivity_design_and_retry_failed(tmp_path, capsys):
     np.testing.assert_array_equal(again["Ts_s"], good["Ts_s"])
     assert store.get(key)["error"] is None
     capsys.readouterr()
+
+
+def test_submodel_cases_and_checks_run_side_by_side_in_two_processes(tmp_path, monkeypatch):
+    """``engine = "processes"``, ``workers = 2``: the single cases and the checks of a
+    sub-model study run in two worker processes; the case's t_s is the sub-model's (within
+    1 % of the analytical model at the same conditions) and the stiff-limit check tends to the
+    analytical model (E x 1000: within 0.5 %)."""
+    monkeypatch.setenv("SYNCHROFEM_MESH_DIR", str(tmp_path / "meshes"))
+    monkeypatch.setattr("synchrofem.mesh.MESH_DIR", tmp_path / "meshes")
+    toml = tmp_path / "sub.toml"
+    toml.write_text("""kind = "doe"
+name = "sub"
+simulator = "submodel"
+simulator_options = { size_m = 0.008 }
+synchronizers = ["SC-74"]
+engine = "processes"
+workers = 2
+responses = ["Ts_s"]
+[[cases]]
+name = "SC-74"
+synchronizer = "SC-74"
+compare = ["analytic"]
+[checks]
+synchronizer = "SC-74"
+stiff = { size_mm = 8, scale = 1000 }
+""")
+    summary = run_study(toml, results_root=tmp_path / "results", progress=False)
+    (case,) = summary["cases"]
+    ts, ts_analytic = case["responses"]["Ts_s"], case["compare"]["analytic"]["Ts_s"]
+    assert abs(ts / ts_analytic - 1) < 0.01
+    stiff = summary["checks"]["results"]["stiff"]
+    assert abs(stiff["sync_time_s"] / stiff["analytic_s"] - 1) < 0.005

@@ -87,7 +87,9 @@ class ModalResult:
     def save(self, path) -> Path:
 
         buf = io.BytesIO()
-        np.savez_compressed(buf, eigenvalues=self.eigenvalues, modes=self.modes,
+        # uncompressed: mode shapes are incompressible doubles (zlib took 1.5 s per
+        # 256k-DOF case and saved < 2 %)
+        np.savez(buf, eigenvalues=self.eigenvalues, modes=self.modes,
                             backward_errors=self.backward_errors, rigid=self.rigid,
                             M_rigid_body=self.M_rigid_body, rigid_body_mass=self.rigid_body_mass,
                             origin=self.origin, dofs=self.dofs, dofs_full=self.dofs_full,

@@ -35,6 +35,7 @@ import inspect
 import json
 import warnings
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -48,9 +49,10 @@ from synchrofem.doe.designs import thesis_design
 from synchrofem.doe.desirability import optimize_desirability, parse_goal
 from synchrofem.doe.plots import draw_plots
 from synchrofem.doe.report import write_report
-from synchrofem.doe.runner import results_table, run_design
+from synchrofem.doe.runner import map_processes, results_table, run_design
 from synchrofem.doe.table import read_table, write_table
 from synchrofem.errors import InputError
+from synchrofem.fe.eigen import limit_threads
 from synchrofem.plotting import plt
 from synchrofem.store import (
     ResultStore,
@@ -279,6 +281,17 @@ def _case(case: dict, outdir: Path, config: dict) -> dict:
             "thesis_note": case.get("thesis_note", "")}
 
 
+def _prelude(config: dict, outdir: Path, part: str, threads: int | None = None):
+    """The study's single ``[[cases]]`` runs (``part = "cases"``) or its ``[checks]``
+    (``"checks"``); ``threads``: MKL / OpenBLAS threads of this (worker) process."""
+    if threads:
+        limit_threads(threads)
+    if part == "cases":
+        return [_case(c, outdir, config) for c in config["cases"]]
+    sim = _simulator(config, config["checks"].get("synchronizer", "SC-74"))
+    return sim.study_checks(config["checks"], outdir / "checks")
+
+
 def _write_cases(cases: list[dict], outdir: Path) -> None:
     rows, comp = [], []
     for c in cases:
@@ -357,14 +370,24 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
                "simulator_options": config.get("simulator_options", {}),
                "synchronizers": {}, "sensitivity": None, "optimize": [], "cases": [],
                "parity": None, "checks": None, "notes": []}
-    if config.get("cases"):
-        summary["cases"] = [_case(c, outdir, config) for c in config["cases"]]
-        _write_cases(summary["cases"], outdir)
     if config.get("checks"):
         sim = _simulator(config, config["checks"].get("synchronizer", "SC-74"))
         if not hasattr(sim, "study_checks"):
             raise InputError("checks", f"simulator {sim.name!r} has no checks")
-        summary["checks"] = sim.study_checks(config["checks"], outdir / "checks")
+    parts = [k for k in ("cases", "checks") if config.get(k)]
+    if len(parts) == 2 and config.get("engine") == "processes" \
+            and int(config.get("workers", 1)) > 1:
+        # independent of each other: side by side in two processes, one thread each
+        done = {}
+        map_processes(partial(_prelude, config, outdir, threads=1), [(k, k) for k in parts], 2,
+                      lambda k, _, result: done.__setitem__(k, result))
+    else:
+        done = {k: _prelude(config, outdir, k) for k in parts}
+    if "cases" in done:
+        summary["cases"] = done["cases"]
+        _write_cases(summary["cases"], outdir)
+    if "checks" in done:
+        summary["checks"] = done["checks"]
     fitted = {}
     for syn in config.get("synchronizers", ["SC-74"]):
         summary["synchronizers"][syn], fitted[syn] = _main_doe(syn, outdir, config, progress)
