@@ -16,8 +16,10 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from synchrofem.catalog import material
+from synchrofem.errors import InputError
 from synchrofem.fe import constraints, eigen, shapes
 from synchrofem.fe.solid import solid_model
+from synchrofem.fe.system import free_system
 
 STEEL = material("steel")
 BACKENDS = eigen.available_backends()
@@ -141,3 +143,43 @@ def test_arpack_tolerance_does_not_change_the_result(free, backend):
              * (a.norm_K + np.abs(a.eigenvalues) * a.norm_M)
              * np.sum(a.modes * a.modes, axis=0))
     assert np.all(np.abs(a.eigenvalues - b.eigenvalues) <= bound)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_deflated_rigid_motions_give_the_dense_spectrum_with_fewer_ritz_pairs(free, backend):
+    """The six rigid-body motions of the free solid deflated (System.rigid_null_vectors): the
+    twelve lowest pairs equal dense eigh's, the rigid subspace is the dense one, and ARPACK
+    needs six Ritz pairs fewer."""
+    K, M, s = free
+    lam_ref, vec_ref = _dense(K, M, 12)
+    system = free_system(s)
+    Z = system.rigid_null_vectors(K_reduced=K)
+    assert Z.shape[1] == 6
+    plain = eigen.solve_eigen(K, M, 12, backend=backend)
+    sol = eigen.solve_eigen(K, M, 12, backend=backend, deflate=Z)
+    _check(sol, lam_ref, 6)
+    assert np.allclose(sol.modes.T @ (M @ sol.modes), np.eye(12), atol=1e-10)
+    assert _span_error(sol.modes[:, :6], vec_ref[:, :6], M) < 1e-10
+    assert sol.factor_info["deflated"] == 6
+    assert sol.factor_info["ritz_pairs"] == plain.factor_info["ritz_pairs"] - 6
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_deflating_one_of_two_free_bodies_still_finds_the_other_rigid_modes(free, backend):
+    """Only body 1's rigid motions deflated on block_diag(K, K): body 2's six rigid modes come
+    from the Lanczos iteration, the spectrum is the dense one (every eigenvalue twice)."""
+    K1, M1, s = free
+    lam1, _ = _dense(K1, M1, 9)
+    K = sp.block_diag([K1, K1], format="csr")
+    M = sp.block_diag([M1, M1], format="csr")
+    Z1 = free_system(s).rigid_null_vectors(K_reduced=K1)
+    Z = np.vstack([Z1, np.zeros_like(Z1)])
+    sol = eigen.solve_eigen(K, M, 18, backend=backend, deflate=Z)
+    _check(sol, np.repeat(lam1, 2), 12)
+
+
+def test_a_deflation_vector_that_is_not_a_null_vector_is_refused(free):
+    K, M, _ = free
+    v = np.random.default_rng(1).standard_normal((K.shape[0], 1))
+    with pytest.raises(InputError, match="deflate"):
+        eigen.solve_eigen(K, M, 8, deflate=v)

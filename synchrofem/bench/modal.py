@@ -88,7 +88,7 @@ from synchrofem.store import to_json
 t1 = time.perf_counter()
 case = build_case(sys.argv[1], state=sys.argv[2], detail=sys.argv[3])
 t2 = time.perf_counter()
-r = solve_modal(case.system, case.allowed + int(sys.argv[4]))
+r = solve_modal(case.system, case.allowed + int(sys.argv[4]), groups=case.groups)
 free = check_mechanism(case.system, r, case.allowed, case.groups)
 print(to_json({**r.summary(), "import_s": t1 - t0, "build_s": t2 - t1, "free_motions": free,
                "timings_s": {**case.model.solid.timings_s, **r.timings_s}}))

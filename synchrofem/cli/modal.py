@@ -75,7 +75,8 @@ def _run(args) -> int:
         if args.shafts and not args.assembly:
             raise InputError("shafts", "shafts need an assembly (--assembly neutral|engaged)")
         mesh, solid, system, allowed, groups = _synchronizer_case(args)
-    result = solve_modal(system, allowed + args.modes, backend=args.backend, **kw)
+    result = solve_modal(system, allowed + args.modes, backend=args.backend, groups=groups or (),
+                         **kw)
     # rigid modes are only all found when the band starts at 0 Hz
     free = (check_mechanism(system, result, allowed, groups)
             if args.band_hz is None or args.band_hz[0] == 0 else [])

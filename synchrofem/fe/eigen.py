@@ -385,11 +385,47 @@ def refine(K, M, solve, lam, phi, norm_K, norm_M, target: float = 1e-12, steps: 
     return lam, (phi if scale is None else phi * scale[None, :]), eta
 
 
+NULL_RTOL = 1e-9     # a deflation vector must satisfy ||K z|| <= NULL_RTOL ||K|| ||z||
+
+
+def _deflation(K, M, Y, norm_K: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Z, lambda): an M-orthonormal basis of the columns of ``Y`` (dependent ones dropped)
+    rotated to the eigenvectors of Z^T K Z, and those eigenvalues; (n, 0) for no ``Y``."""
+    n = K.shape[0]
+    if Y is None or not np.shape(Y)[-1]:
+        return np.zeros((n, 0)), np.zeros(0)
+    Y = np.array(Y, dtype=float, order="F")
+    if Y.ndim != 2 or Y.shape[0] != n:
+        raise InputError("deflate", f"needs shape ({n}, r), got {Y.shape}")
+    res = np.linalg.norm(K @ Y, axis=0)
+    bad = res > NULL_RTOL * norm_K * np.linalg.norm(Y, axis=0)
+    if bad.any():
+        raise InputError("deflate", f"column {int(np.flatnonzero(bad)[0])} is not a null vector "
+                         f"of K (||K z|| / (||K|| ||z||) = "
+                         f"{float((res / (norm_K * np.linalg.norm(Y, axis=0)))[bad][0]):.1e}, "
+                         f"must be <= {NULL_RTOL:g})")
+    Y /= np.sqrt(np.einsum("ij,ij->j", Y, M @ Y))[None, :]     # unit M-norm columns first
+    Z = np.empty_like(Y)
+    m = _orthonormalize(M, Y, Z, 1e-6)     # dependent columns (a body and its cluster) dropped
+    Z = Z[:, :m]
+    w, Q = np.linalg.eigh(_gram(K, Z))
+    return Z @ Q, w
+
+
 def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: float = 1.0,
                 band_hz: tuple[float, float] | None = None, backend: str = "auto",
                 rigid_rtol: float = 1e-12, seed: int = 0, guard: int | None = None,
-                ncv: int | None = None, tol: float = 1e-10) -> EigenSolution:
+                ncv: int | None = None, tol: float = 1e-10,
+                deflate: np.ndarray | None = None) -> EigenSolution:
     """Lowest ``n_modes`` modes (or all modes with frequency in ``band_hz``).
+
+    ``deflate`` (n, r): known null vectors of K (rigid motions, K z = 0; checked: a column with
+    ||K z|| > 1e-9 ||K|| ||z|| is an InputError). They are M-orthonormalized and counted
+    among the ``n_modes``; Lanczos then runs on the M-orthogonal complement only - the operator
+    P (K - sigma M)^-1 M with P = I - Z Z^T M, which is M-symmetric because
+    (K - sigma M)^-1 M Z = -Z / sigma commutes with P - and needs r fewer Ritz pairs (a free
+    assembly of two clusters: 12 of its 24). Their eigenvalues are those of the r x r pencil
+    (Z^T K Z, I), zero to rounding. Not with ``band_hz``.
 
     ``guard`` extra Ritz pairs (default 2 with PARDISO; ``max(4, n_modes // 2)`` with SuperLU,
     whose slightly nonsymmetric LU solves leave ARPACK's flexible Ritz vectors less accurate,
@@ -408,6 +444,8 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
     t0 = time.perf_counter()
     K = sp.csr_matrix(K)
     M = sp.csr_matrix(M)
+    if deflate is not None and band_hz is not None:
+        raise InputError("deflate", "is not available with band_hz")
     lo_hz = band_hz[0] if band_hz else 0.0
     if band_hz is not None and not (0 <= band_hz[0] < band_hz[1]):
         raise InputError("band_hz", f"needs 0 <= low < high, got {band_hz}")
@@ -429,10 +467,16 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         nk, nm = norms.result()
     t1 = time.perf_counter()
     calls = {"arpack": 0, "refine": 0}
+    Z, lam_z = _deflation(K, M, deflate, nk)
 
     def op_solve(b):
         calls["arpack"] += 1
-        return solve(b)
+        x = solve(b)
+        # twice: the solve amplifies the null directions by (lambda - sigma) / -sigma (up to
+        # 1e8), so one projection leaves their rounding in x
+        for _ in range(2 if Z.shape[1] else 0):
+            x -= Z @ (Z.T @ (M @ x))
+        return x
 
     def block_solve(b):
         calls["refine"] += b.shape[1]
@@ -440,10 +484,13 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
 
     op = spla.LinearOperator((n, n), matvec=op_solve, dtype=float)
     v0 = np.random.default_rng(seed).standard_normal(n)
+    r = Z.shape[1]
+    if r:
+        v0 -= Z @ (Z.T @ (M @ v0))
     want = min(int(n_modes), n - 2)
     if guard is None:
         guard = 2 if used == "pardiso" else max(4, want // 2)
-    k = min(want + int(guard), n - 2)
+    k = min(max(want - r, 1) + int(guard), n - 2 - r)
     while True:
         nv = min(n - 1, int(ncv) if ncv else 2 * k + 1)
         if nv <= k:
@@ -456,6 +503,11 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         if np.any(order != np.arange(len(order))):      # sort columns in place, row blocks
             for r0 in range(0, n, 65536):
                 phi[r0:r0 + 65536] = phi[r0:r0 + 65536][:, order]
+        if r:                     # the deflated null vectors first, the rest M-orthogonal
+            for _ in range(2):
+                phi -= Z @ (Z.T @ _mprod(M, phi))
+            phi *= _mass_scale(M, phi)[None, :]
+            lam, phi = np.concatenate([lam_z, lam]), np.hstack([Z, phi])
         if band_hz is None or lam[-1] >= (2 * np.pi * band_hz[1]) ** 2 or k >= n - 2:
             break
         k = min(2 * k, n - 2)
@@ -480,5 +532,5 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
     timings = {"shift_s": t_shift - t0, "factorization_s": t1 - t0, "eigen_s": t2 - t1,
                "post_s": t3 - t2}
     return EigenSolution(lam, phi, eta, rigid, nk, nm, used, timings,
-                         {**solve.info, "ritz_pairs": k, "ncv": nv,
+                         {**solve.info, "ritz_pairs": k, "ncv": nv, "deflated": r,
                           "arpack_solves": calls["arpack"], "refine_solves": calls["refine"]})

@@ -120,12 +120,18 @@ def centre_of_mass(system: System) -> np.ndarray:
     return c
 
 
-def solve_modal(system: System, n_modes: int = 10, *, origin=None, **eigen_kw) -> ModalResult:
+def solve_modal(system: System, n_modes: int = 10, *, origin=None, deflate_rigid: bool = True,
+                groups=(), **eigen_kw) -> ModalResult:
     """Lowest ``n_modes`` of the constrained system (see :func:`~synchrofem.fe.eigen.solve_eigen`
     for ``shift_hz``, ``band_hz``, ``backend``, ``rigid_rtol``). ``origin`` of the rotation
-    directions defaults to the centre of mass."""
+    directions defaults to the centre of mass. ``deflate_rigid``: the rigid motions the
+    constraints allow exactly (:meth:`System.rigid_null_vectors` of every body, of the
+    ``groups`` of bodies and of all together) are deflated from the Lanczos iteration (they
+    count among the ``n_modes``); rigid modes it does not know (a mechanism) are still found."""
     t0 = time.perf_counter()
     Kr, Mr = system.reduced()
+    if deflate_rigid and eigen_kw.get("band_hz") is None:
+        eigen_kw["deflate"] = system.rigid_null_vectors(groups, Kr)
     t1 = time.perf_counter()
     sol = solve_eigen(Kr, Mr, n_modes, **eigen_kw)
     return _result(system, sol.eigenvalues, sol.modes, sol.backward_errors, sol.rigid,

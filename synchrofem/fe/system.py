@@ -66,6 +66,7 @@ class System:
     node_names: dict = field(default_factory=dict)
     C: sp.csr_matrix | None = None   # viscous damping (dashpots), full; None = none
     G: sp.csr_matrix | None = None   # gyroscopic matrix per unit spin (rad/s), full; skew
+    free_dofs: np.ndarray | None = None   # full DOF of each reduced one (q_j = u[free_dofs[j]])
 
     @property
     def ndofs(self) -> int:
@@ -96,6 +97,35 @@ class System:
             return None
         G = (self.T.T @ self.G @ self.T).tocsr()
         return (G - G.T) * 0.5
+
+    def rigid_null_vectors(self, groups=(), K_reduced=None, rtol: float = 1e-9) -> np.ndarray:
+        """Rigid motions the constrained system allows, in reduced coordinates (n_free, r):
+        the six rigid-body motions (about the origin) of every body, of every group of
+        bodies in ``groups`` (e.g. clusters joined by ties) and of all bodies together, kept
+        where the constraints reproduce them exactly (T q = R, q = R at the free DOFs) and
+        ``K_reduced`` (T^T K T) annuls them (||K q|| <= rtol ||K||_F ||q|| / sqrt(n)); not
+        orthogonalized (the eigen-solver's deflation does that, dropping dependent ones)."""
+        free = self.free_dofs if self.free_dofs is not None else np.arange(self.ndofs)
+        names = list(self.bodies)
+        sets = [[i] for i in range(len(names))]
+        sets += [[names.index(b) for b in g if b in names] for g in groups]
+        sets.append(list(range(len(names))))
+        scale = None
+        if K_reduced is not None:
+            scale = float(np.sqrt(np.sum(K_reduced.data ** 2) / K_reduced.shape[0]))
+        kept = []
+        unique = dict.fromkeys(tuple(sorted(i)) for i in sets if i)
+        R_all = self.rigid_body_vectors()
+        for idx in unique:                          # six columns at a time (n x 6 temporaries)
+            R = R_all * np.isin(self.dof_body, idx)[:, None]
+            Q = R[free]
+            top = np.abs(R).max(axis=0)
+            ok = (top > 0) & (np.abs(self.T @ Q - R).max(axis=0) <= rtol * top.clip(1e-300))
+            if scale is not None and ok.any():
+                res = np.linalg.norm(K_reduced @ Q, axis=0)
+                ok &= res <= rtol * scale * np.linalg.norm(Q, axis=0)
+            kept.append(Q[:, ok])
+        return np.hstack(kept) if kept else np.zeros((len(free), 0))
 
     def rigid_body_vectors(self, origin=(0.0, 0.0, 0.0), body: int | None = None) -> np.ndarray:
         """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""
@@ -293,7 +323,10 @@ class SystemBuilder:
             xyz[d] = p
             kind[d] = np.arange(6)
             body[d] = b
-        T = con.elimination([make(n) for make in self._pending], n)
+        relations = [make(n) for make in self._pending]
+        T = con.elimination(relations, n)
+        slaves = [r.slaves for r in relations if len(r.slaves)]
+        free = np.setdiff1d(np.arange(n), np.concatenate(slaves)) if slaves else np.arange(n)
         C = None
         if self.dashpots:
             r = np.concatenate([np.repeat(d, len(d)) for d, _ in self.dashpots])
@@ -308,7 +341,7 @@ class SystemBuilder:
                               shape=(n, n))
         # DOFs with neither stiffness nor mass (unused nodes) are dropped
         return System(K.tocsr(), M.tocsr(), T, xyz, kind, body, tuple(self.bodies), self.solid,
-                      dict(self.names), C, G)
+                      dict(self.names), C, G, free)
 
 
 def skew(r) -> np.ndarray:

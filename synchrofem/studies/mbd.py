@@ -246,6 +246,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
                                                for r in results.values()),
                "source_version": source_version()}
     atomic_write_json(outdir / "summary.json", summary)
+    summary["figures"] = [str(f) for f in figures(outdir)]
     return summary
 
 

@@ -75,7 +75,7 @@ def _ring_case(cfg, h_mm):
 def _solve(model, syn, n_flexible, shafts=None, coupling="rigid"):
     """(result, allowed rigid modes, free motion names, mechanism error or None)."""
     case = build_system(syn, model, shafts, coupling)
-    r = solve_modal(case.system, case.allowed + n_flexible)
+    r = solve_modal(case.system, case.allowed + n_flexible, groups=case.groups)
     try:
         free, error = check_mechanism(case.system, r, case.allowed, case.groups), None
     except InputError as exc:
