@@ -1,5 +1,5 @@
-"""The sleeve as a Craig-Bampton (Guyan) superelement in the mechanism (docs/mbd.md, "Flexible
-parts (Craig-Bampton superelements)"). The superelement reads the cached sleeve mesh."""
+"""The sleeve and the hub as Craig-Bampton (Guyan) superelements in the mechanism (docs/mbd.md,
+"Flexible parts (Craig-Bampton superelements)"). The superelements read the cached meshes."""
 
 from __future__ import annotations
 
@@ -10,7 +10,14 @@ from synchrofem.cli import build_parser
 from synchrofem.cli.mbd import overrides
 from synchrofem.errors import InputError
 from synchrofem.mechanism import from_catalog, run
-from synchrofem.mechanism.model import SLEEVE_FACES, build, sleeve_superelement
+from synchrofem.mechanism.model import (
+    HUB_FACES,
+    SLEEVE_FACES,
+    build,
+    hub_held,
+    hub_superelement,
+    sleeve_superelement,
+)
 
 
 @pytest.fixture(scope="module")
@@ -34,8 +41,10 @@ def test_cli_flexible_parts_option(capsys):
     args = parser.parse_args(["mbd", "--flexible-parts", "sleeve"])
     assert overrides(args)["flexible_parts"] == ("sleeve",)
     assert "flexible_parts" not in overrides(parser.parse_args(["mbd"]))
+    assert overrides(parser.parse_args(["mbd", "--flexible-parts", "sleeve", "hub"])
+                     )["flexible_parts"] == ("sleeve", "hub")
     with pytest.raises(SystemExit) as e:
-        parser.parse_args(["mbd", "--flexible-parts", "hub"])
+        parser.parse_args(["mbd", "--flexible-parts", "strut"])
     assert e.value.code == 2
     assert "--flexible-parts" in capsys.readouterr().err
 
@@ -79,3 +88,43 @@ def test_steel_sleeve_engages_close_to_rigid(rigid):
     assert r.trajectory.energy_balance_error < 1e-3
     se = sleeve_superelement("SC-74")
     assert 1e9 < se.axial_stiffness_N_m("fork_front", "teeth") < 5e10
+
+
+def test_flexible_hub_is_held_at_its_bore_and_carries_the_spline_and_lug_contacts():
+    """With the bore's mean x and theta held the hub block has no rigid motion (K positive
+    definite), a twist of the spline face against the bore is resisted, and the spline and
+    lug-window contacts act on the difference to the hub faces' coordinates."""
+    p = from_catalog("SC-74", flexible_parts=("hub",))
+    sys = build(p)
+    se = hub_superelement("SC-74")
+    M, K, keep = hub_held(se)
+    assert [se.coordinates[i] for i in keep] == [f"hub.{lab}.{c}" for lab in ("spline", "slots")
+                                                 for c in ("x", "theta")]
+    assert np.linalg.eigvalsh(0.5 * (K + K.T)).min() > 0
+    assert np.linalg.eigvalsh(0.5 * (M + M.T)).min() > 0
+    for name, face in (("spline_pos", "spline"), ("lug_window_neg", "slots")):
+        g = sys.element(name).geometry
+        th, x = HUB_FACES[face][2], HUB_FACES[face][1]
+        assert sys.index(th) in g.idx and sys.index(x) in g.idx
+        # a common turn of the body and the hub face leaves the gap unchanged
+        v = np.zeros(sys.n)
+        v[g.idx[0]] = v[sys.index(th)] = 1e-4
+        assert g.gap(v) == pytest.approx(g.gap(np.zeros(sys.n)), abs=1e-15)
+
+
+@pytest.mark.slow
+def test_stiff_hub_reproduces_the_rigid_mechanism(rigid):
+    """E x 1e4: the hub's compliance vanishes and the rigid frame's result comes back."""
+    r = run(from_catalog("SC-74", flexible_parts=("hub",), flexible_stiffness_scale=1e4))
+    assert r.status == rigid.status == "engaged"
+    assert r.sync_time_s == pytest.approx(rigid.sync_time_s, rel=1e-3)
+
+
+@pytest.mark.slow
+def test_steel_hub_and_sleeve_engage_close_to_rigid(rigid):
+    """Steel hub and sleeve together: t_s within 1 % of the rigid model (their compliances in
+    series with the 1e8 N/m contact penalties), the energy balance closes."""
+    r = run(from_catalog("SC-74", flexible_parts=("sleeve", "hub")))
+    assert r.status == "engaged"
+    assert abs(r.sync_time_s / rigid.sync_time_s - 1.0) < 1e-2
+    assert r.trajectory.energy_balance_error < 1e-3

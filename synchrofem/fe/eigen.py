@@ -255,7 +255,8 @@ def backward_errors(K, M, lam, phi, norm_K, norm_M, *, Kphi=None, Mphi=None) -> 
     reuse products if known)."""
     lam = np.asarray(lam, float)
     out = np.empty(phi.shape[1])
-    for g in _groups(phi.shape[1]):
+    # four columns at a time: with the factor still alive this is the solve's peak
+    for g in _groups(phi.shape[1], 4):
         r = K @ phi[:, g] if Kphi is None else np.array(Kphi[:, g])
         mp = M @ phi[:, g] if Mphi is None else np.array(Mphi[:, g])
         mp *= lam[None, g]
@@ -389,12 +390,14 @@ NULL_RTOL = 1e-9     # a deflation vector must satisfy ||K z|| <= NULL_RTOL ||K|
 
 
 def _deflation(K, M, Y, norm_K: float) -> tuple[np.ndarray, np.ndarray]:
-    """(Z, lambda): an M-orthonormal basis of the columns of ``Y`` (dependent ones dropped)
-    rotated to the eigenvectors of Z^T K Z, and those eigenvalues; (n, 0) for no ``Y``."""
+    """(Z, lambda): ``Y`` itself with diag(Y^T K Y) when it is M-orthonormal already (no copy:
+    it stays alive through the solve), else an M-orthonormal basis of its columns (dependent
+    ones dropped) rotated to the eigenvectors of Z^T K Z, and those eigenvalues; (n, 0) for
+    no ``Y``."""
     n = K.shape[0]
     if Y is None or not np.shape(Y)[-1]:
         return np.zeros((n, 0)), np.zeros(0)
-    Y = np.array(Y, dtype=float, order="F")
+    Y = np.asarray(Y, dtype=float)
     if Y.ndim != 2 or Y.shape[0] != n:
         raise InputError("deflate", f"needs shape ({n}, r), got {Y.shape}")
     res = np.linalg.norm(K @ Y, axis=0)
@@ -404,7 +407,10 @@ def _deflation(K, M, Y, norm_K: float) -> tuple[np.ndarray, np.ndarray]:
                          f"of K (||K z|| / (||K|| ||z||) = "
                          f"{float((res / (norm_K * np.linalg.norm(Y, axis=0)))[bad][0]):.1e}, "
                          f"must be <= {NULL_RTOL:g})")
-    Y /= np.sqrt(np.einsum("ij,ij->j", Y, M @ Y))[None, :]     # unit M-norm columns first
+    G = _gram(M, Y)
+    if np.abs(G - np.eye(len(G))).max() <= 1e-10:      # M-orthonormal already: used as it is
+        return Y, np.diag(_gram(K, Y)).copy()
+    Y = Y / np.sqrt(np.diag(G))[None, :]                # unit M-norm columns first
     Z = np.empty_like(Y)
     m = _orthonormalize(M, Y, Z, 1e-6)     # dependent columns (a body and its cluster) dropped
     Z = Z[:, :m]
@@ -508,6 +514,7 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
                 phi -= Z @ (Z.T @ _mprod(M, phi))
             phi *= _mass_scale(M, phi)[None, :]
             lam, phi = np.concatenate([lam_z, lam]), np.hstack([Z, phi])
+            del Z                 # (the operator is not called again): memory for the peak
         if band_hz is None or lam[-1] >= (2 * np.pi * band_hz[1]) ** 2 or k >= n - 2:
             break
         k = min(2 * k, n - 2)

@@ -131,7 +131,7 @@ def solve_modal(system: System, n_modes: int = 10, *, origin=None, deflate_rigid
     t0 = time.perf_counter()
     Kr, Mr = system.reduced()
     if deflate_rigid and eigen_kw.get("band_hz") is None:
-        eigen_kw["deflate"] = system.rigid_null_vectors(groups, Kr)
+        eigen_kw["deflate"] = system.rigid_null_vectors(groups, Kr, Mr)
     t1 = time.perf_counter()
     sol = solve_eigen(Kr, Mr, n_modes, **eigen_kw)
     return _result(system, sol.eigenvalues, sol.modes, sol.backward_errors, sol.rigid,

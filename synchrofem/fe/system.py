@@ -98,13 +98,16 @@ class System:
         G = (self.T.T @ self.G @ self.T).tocsr()
         return (G - G.T) * 0.5
 
-    def rigid_null_vectors(self, groups=(), K_reduced=None, rtol: float = 1e-9) -> np.ndarray:
+    def rigid_null_vectors(self, groups=(), K_reduced=None, M_reduced=None,
+                           rtol: float = 1e-9) -> np.ndarray:
         """Rigid motions the constrained system allows, in reduced coordinates (n_free, r):
         the six rigid-body motions (about the origin) of every body, of every group of
         bodies in ``groups`` (e.g. clusters joined by ties) and of all bodies together, kept
         where the constraints reproduce them exactly (T q = R, q = R at the free DOFs) and
-        ``K_reduced`` (T^T K T) annuls them (||K q|| <= rtol ||K||_F ||q|| / sqrt(n)); not
-        orthogonalized (the eigen-solver's deflation does that, dropping dependent ones)."""
+        ``K_reduced`` (T^T K T) annuls them (||K q|| <= rtol ||K||_F ||q|| / sqrt(n)). With
+        ``M_reduced``: an M-orthonormal basis of their span (columns scaled to unit M-norm,
+        then the Gram matrix's eigenvectors; directions below 1e-12 of the largest, i.e. a
+        body's motion again as part of its cluster's, dropped), else the raw columns."""
         free = self.free_dofs if self.free_dofs is not None else np.arange(self.ndofs)
         names = list(self.bodies)
         sets = [[i] for i in range(len(names))]
@@ -125,7 +128,13 @@ class System:
                 res = np.linalg.norm(K_reduced @ Q, axis=0)
                 ok &= res <= rtol * scale * np.linalg.norm(Q, axis=0)
             kept.append(Q[:, ok])
-        return np.hstack(kept) if kept else np.zeros((len(free), 0))
+        Q = np.hstack(kept) if kept else np.zeros((len(free), 0))
+        if M_reduced is None or not Q.shape[1]:
+            return Q
+        Q /= np.sqrt(np.einsum("ij,ij->j", Q, M_reduced @ Q))[None, :]
+        w, V = np.linalg.eigh(Q.T @ (M_reduced @ Q))
+        use = w > 1e-12 * w.max()
+        return Q @ (V[:, use] / np.sqrt(w[use]))
 
     def rigid_body_vectors(self, origin=(0.0, 0.0, 0.0), body: int | None = None) -> np.ndarray:
         """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""

@@ -151,6 +151,58 @@ def sleeve_coordinates(p: MechanismParameters) -> dict[str, str]:
             "teeth_x": f["teeth"][1], "teeth_th": f["teeth"][2]}
 
 
+#: hub superelement faces: label -> (face spec, x coordinate, theta coordinate); the bore's
+#: coordinates are held (the speed-controlled input shaft)
+HUB_FACES = {"bore": ("bore", None, None),
+             "spline": ("spline_flanks", "x_hub_spline", "th_hub_spline"),
+             "slots": ("slot_walls", "x_hub_slots", "th_hub_slots")}
+
+
+@lru_cache(maxsize=8)
+def hub_superelement(synchronizer: str, size_m: float | None = None) -> Superelement:
+    """The hub as a Guyan superelement (consistent mass, no fixed-interface modes) on the mean
+    axial displacement and rotation of its bore, spline flanks (the sleeve's spline) and slot
+    walls (the ring lugs' window), :data:`HUB_FACES`; :func:`_add_hub` holds the bore."""
+    faces = {label: spec for label, (spec, _, _) in HUB_FACES.items()}
+    return body_superelement(synchronizer, "hub", faces, 0, size_m=size_m)
+
+
+def hub_held(se: Superelement) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """(M, K, kept coordinates) of the hub superelement with its bore's mean x and theta held:
+    the rows and columns of the bore coordinates removed, which is the Guyan reduction of the
+    hub clamped (weakly, in the mean) at its bore, because every other constraint mode has
+    zero bore coordinates."""
+    keep = [i for i, c in enumerate(se.coordinates) if not c.startswith("hub.bore.")]
+    return se.M[np.ix_(keep, keep)], se.K[np.ix_(keep, keep)], keep
+
+
+def _add_hub(b: SystemBuilder, p: MechanismParameters) -> None:
+    """The hub's elastic coordinates (``"hub" in p.flexible_parts``; else the hub is the rigid
+    frame and adds none), K scaled by ``flexible_stiffness_scale``, stiffness-proportional
+    damping C = (2 zeta / omega_1) K at the lowest mode omega_1 of the held superelement."""
+    if "hub" not in p.flexible_parts:
+        return
+    se = hub_superelement(p.synchronizer)
+    M, K, keep = hub_held(se)
+    rename = {f"hub.{label}.{c}": name for label, (_, x, th) in HUB_FACES.items()
+              for c, name in (("x", x), ("theta", th))}
+    K = p.flexible_stiffness_scale * K
+    omega_1 = math.sqrt(float(np.min(np.linalg.eigvals(np.linalg.solve(M, K)).real)))
+    b.superelement("hub", [rename[se.coordinates[i]] for i in keep], M, K,
+                   C=2.0 * p.flexible_damping_ratio / omega_1 * K,
+                   info={"faces": dict(zip(se.faces, se.face_specs)), "held": "bore",
+                         "lowest_hz": omega_1 / (2.0 * math.pi)})
+
+
+def hub_coordinates(p: MechanismParameters) -> dict[str, str] | None:
+    """The hub coordinates the spline and the lug-window contacts act on (None: rigid hub)."""
+    if "hub" not in p.flexible_parts:
+        return None
+    f = HUB_FACES
+    return {"spline_x": f["spline"][1], "spline_th": f["spline"][2],
+            "slots_x": f["slots"][1], "slots_th": f["slots"][2]}
+
+
 def _inverse_mass(a, idx, M_inv) -> float:
     """1/m_eff = a^T M^-1 a on the coordinates ``idx``; ``M_inv`` the diagonal of M^-1
     (1-D, a diagonal mass matrix: sum a_i^2 / m_i) or the full M^-1 (2-D, superelements)."""
@@ -194,6 +246,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     b = SystemBuilder()
     b.rigid("fork", {"x_fork": p.fork_mass_kg})
     _add_sleeve(b, p)
+    _add_hub(b, p)
     groups = strut_groups(p)
     for k, m in groups:
         b.rigid(f"strut{k}", {f"x_strut{k}": m * p.strut_mass_kg})
@@ -212,6 +265,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     flexible = np.count_nonzero(M - np.diag(np.diag(M))) > 0
     minv = np.linalg.inv(M) if flexible else 1.0 / np.diag(M)
     sc = sleeve_coordinates(p)
+    hc = hub_coordinates(p)
     zeta = p.contact_damping_ratio
 
     def penalty(k, a, idx, z=zeta):
@@ -267,21 +321,28 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
                       penalty(m * p.penalty_N_m / p.n_struts, a, idx),
                       friction(p, p.lug_mu, m * p.penalty_N_m / p.n_struts,
                                [0.0, 0.0, p.lug_radius_m], idx, minv)))
+    def on_hub(idx, a, t, face):
+        """A contact of (th, x) on the hub: relative to the hub face's coordinates when the hub
+        is flexible (gap and slip of the difference), else to the rigid frame."""
+        if hc is None:
+            return idx, np.array(a), [[v] for v in t]
+        idx = idx + [ix[hc[f"{face}_th"]], ix[hc[f"{face}_x"]]]
+        return idx, np.array(list(a) + [-a[0], -a[1]]), [[v] for v in list(t) + [-t[0], -t[1]]]
+
     for name, sign in (("lug_window_pos", 1.0), ("lug_window_neg", -1.0)):
-        idx = [ix["th_ring1"], ix["x_ring1"]]
-        a = np.array([-sign * p.lug_radius_m, 0.0])
-        b.add(Contact(name, LinearGap(idx, a, p.lug_radius_m * p.lug_window_rad,
-                                      [[0.0], [1.0]]),
+        idx, a, t = on_hub([ix["th_ring1"], ix["x_ring1"]], [-sign * p.lug_radius_m, 0.0],
+                           [0.0, 1.0], "slots")
+        b.add(Contact(name, LinearGap(idx, a, p.lug_radius_m * p.lug_window_rad, t),
                       landing(p.penalty_N_m, m_lug),
-                      friction(p, p.lug_mu, p.penalty_N_m, [0.0, 1.0], idx, minv)))
+                      friction(p, p.lug_mu, p.penalty_N_m, np.ravel(t), idx, minv)))
     r_b = p.pitch_radius_m
     phi_b = 0.5 * p.spline_backlash_m / r_b
     for name, sign in (("spline_pos", 1.0), ("spline_neg", -1.0)):
-        idx = [ix[sc["spline_th"]], ix[sc["spline_x"]]]
-        a = np.array([-sign * r_b, 0.0])
-        b.add(Contact(name, LinearGap(idx, a, r_b * phi_b, [[0.0], [1.0]]),
+        idx, a, t = on_hub([ix[sc["spline_th"]], ix[sc["spline_x"]]], [-sign * r_b, 0.0],
+                           [0.0, 1.0], "spline")
+        b.add(Contact(name, LinearGap(idx, a, r_b * phi_b, t),
                       penalty(p.penalty_N_m, a, idx),
-                      friction(p, p.spline_mu, p.penalty_N_m, [0.0, 1.0], idx, minv)))
+                      friction(p, p.spline_mu, p.penalty_N_m, np.ravel(t), idx, minv)))
     # -- tooth rows: sleeve on the blocker chamfers and on the dog chamfers ----------------------
     beta = p.chamfer_angle_rad
     sleeve_tooth = roof_tooth(p.sleeve_apex_x_m, 0.0, p.sleeve_tooth_m,

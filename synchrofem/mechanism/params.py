@@ -33,7 +33,7 @@ from synchrofem.mesh import params as mesh_params
 from synchrofem.units import RPM_TO_RAD_S
 
 BODIES = ("rigid", "flexible")
-FLEXIBLE_PARTS = ("sleeve",)        # parts that can be Craig-Bampton superelements
+FLEXIBLE_PARTS = ("sleeve", "hub")  # parts that can be Craig-Bampton superelements
 TOLERANCES = ("nominal", "CBRmin-Ringmax", "CBRmax-Ringmin")
 FRICTION_LAWS = ("elastic-plastic", "regularized")
 STEEL_DENSITY_KEY = "steel"

@@ -139,7 +139,10 @@ class MechanismResult:
         out["ring1_speed_rpm"] = (w_in + v[sys.index("th_ring1")]) / RPM_TO_RAD_S
         fork = sys.element("fork_force")
         out["fork_force_N"] = np.array([fork.force(tk) for tk in t])
-        axial = [sys.index(c) for c in sys.names if c.startswith("x_") and c != "x_fork"]
+        # the moving bodies' axial coordinates (not the fork's, nor a flexible hub's faces:
+        # the hub is where F_RA is taken)
+        axial = [sys.index(c) for c in sys.names
+                 if c.startswith("x_") and c != "x_fork" and not c.startswith("x_hub")]
         f_app = np.zeros(len(t))
         f_ra = np.zeros(len(t))
         cone_f = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
