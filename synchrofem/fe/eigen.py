@@ -10,11 +10,13 @@
 * ARPACK (``scipy.sparse.linalg.eigsh``, mode 3) with that factorization, ``k = n_modes +
   guard`` Ritz pairs (guard vectors: a degenerate pair at the end of the wanted range is
   resolved and :func:`refine` converges fast), ``ncv = 2k + 1`` and relative Ritz tolerance
-  ``tol = 1e-4`` (ARPACK's own tolerance, on the transformed eigenvalue, whose bound is far
-  from sharp): :func:`refine` then brings every wanted mode to a backward error of 1e-12 or
-  below (block inverse iteration, only for the modes above it). On the 532k-DOF ring with its
-  rigid motions deflated, tol 1e-10 / 1e-6 / 1e-4 took 28 / 23 / 18 solves for backward errors
-  1.7e-16 / 1.7e-16 / 8.1e-14 with no refinement step.
+  ``tol = 1e-10`` (ARPACK's own tolerance, on the transformed eigenvalue): the flexible Ritz
+  vectors' accuracy is limited by the shift anyway (see :func:`refine`), which brings every
+  wanted mode to a backward error of 1e-12 or below; machine precision (``tol=0``) costs a
+  quarter more solves for the same final result. Looser is faster but not safe: on the 532k-DOF
+  ring with its rigid motions deflated tol 1e-10 / 1e-6 / 1e-4 took 28 / 23 / 18 solves, but
+  on the SC-74 detent part (a close pair at 121.7 / 121.8 kHz at the end of the wanted range)
+  1e-4 / 1e-6 left backward errors of 1.1e-8 / 5.3e-12 after the refinement's four steps.
   The shift is negative, ``sigma = -(2 pi shift_hz)^2``: every eigenvalue of a positive
   semi-definite pencil is >= 0 > sigma, so the modes nearest sigma are exactly the lowest ones,
   rigid modes included, and ``K - sigma M`` is positive definite even for a free body.
@@ -422,7 +424,7 @@ def _deflation(K, M, Y, norm_K: float) -> tuple[np.ndarray, np.ndarray]:
 def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: float = 1.0,
                 band_hz: tuple[float, float] | None = None, backend: str = "auto",
                 rigid_rtol: float = 1e-12, seed: int = 0, guard: int | None = None,
-                ncv: int | None = None, tol: float = 1e-4,
+                ncv: int | None = None, tol: float = 1e-10,
                 deflate: np.ndarray | None = None) -> EigenSolution:
     """Lowest ``n_modes`` modes (or all modes with frequency in ``band_hz``).
 
