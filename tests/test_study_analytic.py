@@ -32,6 +32,10 @@ def test_analytic_study_and_figures_from_saved_results(tmp_path):
     assert summary["sync_time_s"]["SC-74"] == pytest.approx(t_s, rel=1e-12)
     assert json.loads((out / "summary.json").read_text())["cone_half_angle_deg"] == \
         pytest.approx(6.21, abs=0.005)       # the identified angle (docs/analytic.md)
+    # the run draws its figures (make study relies on it: no second figures pass)
+    assert {Path(f).name for f in summary["figures"]} == {"table_4_2_parity.png",
+                                                         "ramp_sweep.png"}
+    assert all((out / Path(f).name).stat().st_size > 1000 for f in summary["figures"])
     # figures read files: copying the folder elsewhere is enough to redraw them
     other = tmp_path / "copy"
     shutil.copytree(out, other / "analytic")

@@ -65,12 +65,8 @@ class Accumulator:
     dz_dz: np.ndarray | None = None      # (nz, nz)
 
 
-@dataclass(frozen=True, eq=False)
-class Actuator:
-    name: str
-    idx: np.ndarray
-    a_loc: np.ndarray
-    force: object                     # callable t -> N
+class _FloatTerms:
+    """``idx`` and ``a_loc`` as plain Python lists (the force loop runs on floats)."""
 
     @cached_property
     def _terms(self) -> tuple[tuple[int, float], ...]:
@@ -83,6 +79,14 @@ class Actuator:
     @cached_property
     def _a(self) -> list[float]:
         return np.asarray(self.a_loc, float).tolist()
+
+
+@dataclass(frozen=True, eq=False)
+class Actuator(_FloatTerms):
+    name: str
+    idx: np.ndarray
+    a_loc: np.ndarray
+    force: object                     # callable t -> N
 
     def apply(self, t, q, v, acc: Accumulator) -> None:
         F = float(self.force(t))
@@ -96,25 +100,13 @@ class Actuator:
 
 
 @dataclass(frozen=True, eq=False)
-class Spring:
+class Spring(_FloatTerms):
     name: str
     idx: np.ndarray
     a_loc: np.ndarray
     stiffness_N_m: float
     preload_N: float = 0.0
     s0: float = 0.0
-
-    @cached_property
-    def _terms(self) -> tuple[tuple[int, float], ...]:
-        return tuple(zip(self._i, self._a))
-
-    @cached_property
-    def _i(self) -> list[int]:
-        return np.asarray(self.idx).tolist()
-
-    @cached_property
-    def _a(self) -> list[float]:
-        return np.asarray(self.a_loc, float).tolist()
 
     def apply(self, t, q, v, acc: Accumulator) -> None:
         s = fdot(self._a, [q[i] for i in self._i]) + self.s0
@@ -135,7 +127,7 @@ class Spring:
 
 
 @dataclass(frozen=True, eq=False)
-class ConstantTorque:
+class ConstantTorque(_FloatTerms):
     """Drag: f = -T phi(a . v) a, T >= 0 brakes the motion along a (T < 0 drives it: then it
     is external work, not dissipation)."""
 
@@ -145,18 +137,6 @@ class ConstantTorque:
     torque: float
     eps: float
     offset: float = 0.0              # velocity of the frame: phi acts on a . v + offset
-
-    @cached_property
-    def _terms(self) -> tuple[tuple[int, float], ...]:
-        return tuple(zip(self._i, self._a))
-
-    @cached_property
-    def _i(self) -> list[int]:
-        return np.asarray(self.idx).tolist()
-
-    @cached_property
-    def _a(self) -> list[float]:
-        return np.asarray(self.a_loc, float).tolist()
 
     def apply(self, t, q, v, acc: Accumulator) -> None:
         w = float(fdot(self._a, [v[i] for i in self._i]))

@@ -108,8 +108,31 @@ def _normals(v: np.ndarray) -> np.ndarray:
     return n / np.linalg.norm(n, axis=1)[:, None]
 
 
+class _PlanarContact:
+    """Gap, contact frame and evaluation of a planar contact from its ``_gap_normal(q) ->
+    (g, n0, n1)`` (the normal in the contact plane) and ``_B_cols`` (the columns of B_loc as
+    float pairs): a = B^T n, the tangent t = n rotated by +90 deg."""
+
+    def gap(self, q: np.ndarray) -> float:
+        return self._gap_normal(q)[0]
+
+    def local(self, q, frame_if_open: bool = True):
+        """(g, a = B^T n, [B^T t]) in plain floats, t = n rotated by +90 deg
+        (``frame_if_open`` False: (g, None, None) where g >= 0)."""
+        g, n0, n1 = self._gap_normal(q)
+        if g >= 0.0 and not frame_if_open:
+            return g, None, None
+        cols = self._B_cols
+        return (g, [b0 * n0 + b1 * n1 for b0, b1 in cols],
+                [[b1 * n0 - b0 * n1 for b0, b1 in cols]])
+
+    def evaluate(self, q: np.ndarray):
+        g, a, w = self.local(q)
+        return g, np.array(a), np.array(w).T
+
+
 @dataclass(frozen=True, eq=False)
-class ConvexPolygons:
+class ConvexPolygons(_PlanarContact):
     """Polygon A (fixed) against polygon B translated by P = B_loc q[idx] + P0."""
 
     idx: np.ndarray
@@ -210,22 +233,6 @@ class ConvexPolygons:
         o, n0, n1 = best
         return -o, n0, n1
 
-    def gap(self, q: np.ndarray) -> float:
-        return self._gap_normal(q)[0]
-
-    def local(self, q, frame_if_open: bool = True):
-        """(g, a = B^T n, [B^T t]) in plain floats, t = n rotated by +90 deg
-        (``frame_if_open`` False: (g, None, None) where g >= 0)."""
-        g, n0, n1 = self._gap_normal(q)
-        if g >= 0.0 and not frame_if_open:
-            return g, None, None
-        cols = self._B_cols
-        return (g, [b0 * n0 + b1 * n1 for b0, b1 in cols],
-                [[b1 * n0 - b0 * n1 for b0, b1 in cols]])
-
-    def evaluate(self, q: np.ndarray):
-        g, a, w = self.local(q)
-        return g, np.array(a), np.array(w).T
 
     def normal(self, q: np.ndarray) -> np.ndarray:
         """Contact normal (2D, from A to B) of the least-overlap axis."""
@@ -243,7 +250,7 @@ class ConvexPolygons:
 
 
 @dataclass(frozen=True, eq=False)
-class CirclePolyline:
+class CirclePolyline(_PlanarContact):
     """Circle of radius ``radius`` centred at P = B_loc q[idx] + P0 against the polyline
     ``vertices`` (open, of body A); the circle lies on the left of the polyline's direction."""
 
@@ -303,22 +310,6 @@ class CirclePolyline:
         e = math.sqrt(ex * ex + ey * ey)
         return d - self.radius, -ey / e, ex / e
 
-    def gap(self, q: np.ndarray) -> float:
-        return self._gap_normal(q)[0]
-
-    def local(self, q, frame_if_open: bool = True):
-        """(g, a = B^T n, [B^T t]) in plain floats, t = n rotated by +90 deg
-        (``frame_if_open`` False: (g, None, None) where g >= 0)."""
-        g, n0, n1 = self._gap_normal(q)
-        if g >= 0.0 and not frame_if_open:
-            return g, None, None
-        cols = self._B_cols
-        return (g, [b0 * n0 + b1 * n1 for b0, b1 in cols],
-                [[b1 * n0 - b0 * n1 for b0, b1 in cols]])
-
-    def evaluate(self, q: np.ndarray):
-        g, a, w = self.local(q)
-        return g, np.array(a), np.array(w).T
 
     def feature(self, q: np.ndarray) -> int:
         P = self.B_loc @ q[self.idx] + self.P0

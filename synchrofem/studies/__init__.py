@@ -2,8 +2,10 @@
 runner named by its ``kind``. ``synchrofem.studies.<kind>`` provides
 
 * ``run(config: dict, outdir: Path, progress: bool) -> dict`` — compute and save results
-  (atomically, resumable) into ``outdir``; returns a summary;
-* ``figures(outdir: Path) -> list[Path]`` — draw figures from the saved results only.
+  (atomically, resumable) into ``outdir``, then draw its figures (``figures(outdir)``, from
+  what it saved); returns a summary;
+* ``figures(outdir: Path) -> list[Path]`` — draw figures from the saved results only
+  (``make figures`` redraws every study's without recomputing).
 
 :func:`load_config` validates a study file against the schema of its kind
 (:mod:`synchrofem.studies.schemas`) before anything runs: a missing or unknown key, a wrong

@@ -84,6 +84,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
                         "analytic_s": c[3], "relative_error": c[4]} for c in comp],
     }
     atomic_write_json(outdir / "summary.json", summary)
+    summary["figures"] = [str(f) for f in figures(outdir)]
     return summary
 
 

@@ -250,6 +250,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     if "optimize" in config:
         summary["optimize"] = ga(config["optimize"], outdir, outdir.parent)
     atomic_write_json(outdir / "summary.json", summary)
+    summary["figures"] = [str(f) for f in figures(outdir)]
     return summary
 
 

@@ -89,6 +89,7 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
                        for c in comp],
     }
     atomic_write_json(outdir / "summary.json", summary)
+    summary["figures"] = [str(f) for f in figures(outdir)]
     return summary
 
 
