@@ -1,5 +1,6 @@
-"""The sleeve and the hub as Craig-Bampton (Guyan) superelements in the mechanism (docs/mbd.md,
-"Flexible parts (Craig-Bampton superelements)"). The superelements read the cached meshes."""
+"""The sleeve, the hub, ring 1 and the clutch body as Craig-Bampton (Guyan) superelements in
+the mechanism (docs/mbd.md, "Flexible parts (Craig-Bampton superelements)"). The
+superelements read the cached meshes."""
 
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ from synchrofem.mechanism.model import (
     hub_held,
     hub_superelement,
     sleeve_superelement,
+    torsion_held,
+    torsion_superelement,
 )
 
 
@@ -127,4 +130,57 @@ def test_steel_hub_and_sleeve_engage_close_to_rigid(rigid):
     r = run(from_catalog("SC-74", flexible_parts=("sleeve", "hub")))
     assert r.status == "engaged"
     assert abs(r.sync_time_s / rigid.sync_time_s - 1.0) < 1e-2
+    assert r.trajectory.energy_balance_error < 1e-3
+
+
+@pytest.mark.parametrize("part", ["ring1", "clutch_body"])
+def test_torsion_superelement_turns_rigidly_with_the_mesh_inertia(part):
+    """Held face x's, the face rotations: all thetas equal is the rigid rotation (no strain
+    energy) with the mesh's polar inertia (isoparametric quadrature), and the torsional
+    stiffness between two faces equals the superelement's own (which condenses the other
+    faces' x instead of holding them: the two differ by the axial-torsional coupling)."""
+    se = torsion_superelement("SC-74", part)
+    M, K, keep = torsion_held(se)
+    one = np.ones(len(keep))
+    assert abs(one @ K @ one) < 1e-9 * np.abs(K).max()
+    assert one @ M @ one == pytest.approx(se.mesh_mass_properties["I_axis_kgm2"], rel=1e-9)
+    labels = [se.coordinates[i].split(".")[1] for i in keep]
+    a, b = labels[-1], labels[0]
+    held = [i for i, lab in enumerate(labels) if lab != b]
+    Kh = K[np.ix_(held, held)]
+    j = held.index(labels.index(a))
+    k_held = 1.0 / np.linalg.solve(Kh, np.eye(len(held))[:, j])[j]
+    assert k_held == pytest.approx(se.torsional_stiffness_Nm_rad(a, b), rel=1e-4)
+    assert np.linalg.eigvalsh(0.5 * (Kh + Kh.T)).min() > 0
+
+
+def test_flexible_ring_and_clutch_body_move_the_cone_and_dog_contacts():
+    """Cone 1 acts on ring 1's cone face and the clutch body's cone face, the dog rows on the
+    clutch body's dog flanks; the output side's total polar inertia is the rigid model's with
+    the clutch body's Table 3.3 inertia replaced by its mesh's."""
+    p = from_catalog("SC-74", flexible_parts=("ring1", "clutch_body"))
+    sys = build(p)
+    cone = sys.element("cone1").geometry.idx
+    assert {sys.index("th_ring1_cone"), sys.index("th_cb_cone")} <= set(cone.tolist())
+    assert sys.index("th_cb_dogs") in sys.element("dog_b").geometry.idx
+    out = [sys.index(c) for c in ("th_output", "th_cb_cone", "th_cb_dogs")]
+    v = np.zeros(sys.n)
+    v[out] = 1.0
+    se = torsion_superelement("SC-74", "clutch_body")
+    expected = (p.output_inertia_kgm2 - p.clutch_body_inertia_kgm2
+                + se.mesh_mass_properties["I_axis_kgm2"])
+    assert v @ sys.M @ v == pytest.approx(expected, rel=1e-9)
+    with pytest.raises(InputError) as e:
+        build(from_catalog("DC-170", flexible_parts=("clutch_body",)))
+    assert e.value.parameter == "flexible_parts"
+
+
+@pytest.mark.slow
+def test_stiff_ring_and_clutch_body_reproduce_the_rigid_mechanism(rigid):
+    """E x 1e4 on both torsional paths: the rigid result comes back (the inertias differ by
+    the mesh's against Table 3.3's, 1e-5 of the output side's)."""
+    r = run(from_catalog("SC-74", flexible_parts=("ring1", "clutch_body"),
+                         flexible_stiffness_scale=1e4))
+    assert r.status == rigid.status == "engaged"
+    assert r.sync_time_s == pytest.approx(rigid.sync_time_s, rel=1e-3)
     assert r.trajectory.energy_balance_error < 1e-3

@@ -245,7 +245,7 @@ def _jacobian_test_system():
     b.add(Contact("cone", LinearGap([i1, i2, it], [-1.0, 1.0, 0.0], 2e-4,
                                     [[0.0, -1.0], [0.0, 1.0], [0.03, 0.0]]),
                   Tabulated((0.0, 2e-6, 1e-5, 1e-3), (0.0, 5.0, 60.0, 9e3), 200.0), ep,
-                  friction_scale=lambda p: 9.0, arm=lambda p: 1.1))
+                  friction_scale=9.0, arm=1.1))
     # x1 = 1.03e-4, x2 = -1e-4, th = 0.05 (the test's state): the square B overlaps A by
     # 2 um along +x (flat faces), the circle sits 0.5 um deep on the first (flat) segment
     sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float) * 1e-2

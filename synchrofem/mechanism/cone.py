@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from synchrofem.errors import InputError
-from synchrofem.multibody.laws import Tabulated
+from synchrofem.multibody.laws import PiecewiseLinear, Tabulated
 from synchrofem.submodel.model import solve_at
 
 
@@ -95,13 +95,17 @@ class ConeLaw:
     def _interp(self, p: float, values) -> float:
         return float(np.interp(p, self.delta_m, values))
 
-    def normal_per_axial(self, p: float) -> float:
+    @property
+    def normal_per_axial_table(self) -> PiecewiseLinear:
+        """Normal resultant per axial force as a function of the approach."""
         ratio = np.asarray(self.normal_N[1:]) / np.asarray(self.force_N[1:])
-        return float(np.interp(p, self.delta_m[1:], ratio))
+        return PiecewiseLinear(tuple(self.delta_m[1:]), tuple(ratio.tolist()))
 
-    def arm(self, p: float) -> float:
+    @property
+    def arm_table(self) -> PiecewiseLinear:
+        """Effective friction radius / mean radius as a function of the approach."""
         r = np.asarray(self.moment_per_mu_Nm[1:]) / np.asarray(self.normal_N[1:])
-        return float(np.interp(p, self.delta_m[1:], r)) / self.radius_m
+        return PiecewiseLinear(tuple(self.delta_m[1:]), tuple((r / self.radius_m).tolist()))
 
     def peak_pressure(self, force_N: float) -> float:
         return float(np.interp(force_N, self.force_N, self.peak_Pa))

@@ -203,6 +203,67 @@ def hub_coordinates(p: MechanismParameters) -> dict[str, str] | None:
             "slots_x": f["slots"][1], "slots_th": f["slots"][2]}
 
 
+#: torsional-path superelements: part -> {label: (face spec, theta coordinate)}; "side" is
+#: the coordinate of the side the part is keyed to (ring 1: its lugs and blocker teeth, the
+#: clutch body: its bore on the output)
+TORSION_FACES = {
+    "ring1": {"blocker": ("blocker_chamfers", "th_ring1"), "cone": ("cone_inner",
+                                                                   "th_ring1_cone")},
+    "clutch_body": {"bore": ("bore", "th_output"), "cone": ("cone_outer", "th_cb_cone"),
+                    "dogs": ("dog_flanks", "th_cb_dogs")},
+}
+
+
+@lru_cache(maxsize=8)
+def torsion_superelement(synchronizer: str, part: str, size_m: float | None = None
+                         ) -> Superelement:
+    """Ring 1 or the clutch body as a Guyan superelement on its faces of
+    :data:`TORSION_FACES` (mean axial displacement and rotation of each)."""
+    faces = {label: spec for label, (spec, _) in TORSION_FACES[part].items()}
+    return body_superelement(synchronizer, part, faces, 0, size_m=size_m)
+
+
+def torsion_held(se: Superelement) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """(M, K, kept coordinates): the rotations of the faces, every face's mean axial
+    displacement held. The axial path of these parts is in the cone law (the sub-model's
+    condensation, or the rigid cone's penalty): holding the face x's keeps it out of the
+    superelement, so it is not counted twice; the torsional path lug / blocker -> cone face
+    (ring 1) and bore -> cone face -> dog flanks (clutch body) is what the superelement adds.
+    What holding drops instead of condensing: the axial-torsional coupling of the face
+    averages, (K_xt^2 / (K_xx K_tt)) ~ 1e-7 of the torsional stiffness (docs/superelement.md)."""
+    keep = [i for i, c in enumerate(se.coordinates) if c.endswith(".theta")]
+    return se.M[np.ix_(keep, keep)], se.K[np.ix_(keep, keep)], keep
+
+
+def torsion_parts(p: MechanismParameters) -> tuple[str, ...]:
+    return tuple(x for x in p.flexible_parts if x in TORSION_FACES)
+
+
+def _add_torsion(b: SystemBuilder, p: MechanismParameters, part: str) -> None:
+    """A torsional-path superelement (:func:`torsion_held`), K scaled by
+    ``flexible_stiffness_scale``, damping C = (2 zeta / omega_1) K at its lowest elastic mode
+    omega_1 (the rigid rotation, all thetas equal, has none); its polar inertia (the mesh's)
+    replaces the part's Table 3.3 inertia on the rigid side coordinate."""
+    se = torsion_superelement(p.synchronizer, part)
+    M, K, keep = torsion_held(se)
+    theta = {f"{part}.{label}.theta": th for label, (_, th) in TORSION_FACES[part].items()}
+    K = p.flexible_stiffness_scale * K
+    lam = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
+    omega_1 = math.sqrt(float(lam[1]))
+    b.superelement(part, [theta[se.coordinates[i]] for i in keep], M, K,
+                   C=2.0 * p.flexible_damping_ratio / omega_1 * K,
+                   info={"faces": dict(zip(se.faces, se.face_specs)), "held": "axial",
+                         "lowest_hz": omega_1 / (2.0 * math.pi),
+                         "polar_inertia_kgm2": se.polar_inertia_kgm2})
+
+
+def clutch_body_coordinate(p: MechanismParameters, face: str) -> str:
+    """The coordinate the clutch body's ``face`` ("cone" or "dogs") turns with."""
+    if "clutch_body" in p.flexible_parts:
+        return TORSION_FACES["clutch_body"][face][1]
+    return "th_output"
+
+
 def _inverse_mass(a, idx, M_inv) -> float:
     """1/m_eff = a^T M^-1 a on the coordinates ``idx``; ``M_inv`` the diagonal of M^-1
     (1-D, a diagonal mass matrix: sum a_i^2 / m_i) or the full M^-1 (2-D, superelements)."""
@@ -251,10 +312,21 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
     for k, m in groups:
         b.rigid(f"strut{k}", {f"x_strut{k}": m * p.strut_mass_kg})
         b.rigid(f"ball{k}", {f"x_strut{k}": m * p.ball_mass_kg, f"y_ball{k}": m * p.ball_mass_kg})
-    b.rigid("ring1", {"x_ring1": p.ring_masses_kg[0], "th_ring1": p.ring1_inertia_kgm2})
+    j_ring1, j_out = p.ring1_inertia_kgm2, p.output_inertia_kgm2
+    if "ring1" in p.flexible_parts:
+        j_ring1 -= p.ring_inertias_kgm2[0]
+    if "clutch_body" in p.flexible_parts:
+        if p.clutch_body_side != "output":
+            raise InputError("flexible_parts", f"clutch_body: {p.synchronizer}'s clutch-body "
+                             "cone is keyed to the input side (the sub-model's keying), so its "
+                             "torsional path does not run bore -> cone -> dogs; keep it rigid")
+        j_out -= p.clutch_body_inertia_kgm2
+    b.rigid("ring1", {"x_ring1": p.ring_masses_kg[0], "th_ring1": j_ring1})
     for k in range(2, p.n_cones + 1):
         b.rigid(f"ring{k}", {f"x_ring{k}": p.ring_masses_kg[k - 1]})
-    b.rigid("output", {"th_output": p.output_inertia_kgm2})
+    b.rigid("output", {"th_output": j_out})
+    for part in torsion_parts(p):
+        _add_torsion(b, p, part)
     names = b._names
     ix = {n: i for i, n in enumerate(names)}
     # M^-1 for the damping coefficients: its diagonal while M is diagonal (rigid bodies),
@@ -360,7 +432,7 @@ def build(p: MechanismParameters, cone_laws: tuple[ConeLaw, ...] | None = None) 
         b.add(Contact(name, geo, per_tooth(landing(p.penalty_N_m, m_land), p.n_teeth),
                       friction(p, p.chamfer_mu, p.penalty_N_m, t_rep, idx, minv),
                       count=p.n_teeth))
-    idx = [ix[sc["teeth_x"]], ix[sc["teeth_th"]], ix["th_output"]]
+    idx = [ix[sc["teeth_x"]], ix[sc["teeth_th"]], ix[clutch_body_coordinate(p, "dogs")]]
     B = [[1.0, 0.0, 0.0], [0.0, r_b, -r_b]]
     a_rep = np.array(B).T @ n_dir
     t_rep = np.array(B).T @ np.array([-n_dir[1], n_dir[0]])
@@ -419,7 +491,9 @@ def rotation_coordinate(p: MechanismParameters, member: int) -> str | None:
     cone). A member keyed to the input side is keyed to the blocker ring (it turns with ring 1,
     as the inner ring of a multi-cone set: the sub-model's keying assumptions)."""
     if member == 1:
-        return "th_ring1"
+        return TORSION_FACES["ring1"]["cone"][1] if "ring1" in p.flexible_parts else "th_ring1"
+    if member == p.n_cones + 1 and p.clutch_body_side == "output":
+        return clutch_body_coordinate(p, "cone")
     side = p.ring_sides[member - 1] if member <= p.n_cones else p.clutch_body_side
     return "th_ring1" if side == "input" else "th_output"
 
@@ -457,13 +531,12 @@ def _add_cone(b: SystemBuilder, p: MechanismParameters, k: int, ix, minv, m_land
         arm, scale = r_c / R, 1.0 / math.sin(alpha_n)
         law_n = Penalty(p.cone_penalty_N_m, 2.0 * p.contact_damping_ratio
                         * math.sqrt(p.cone_penalty_N_m * m_land))
-        b.add(Contact(f"cone{k}", geo, law_n, fr, friction_scale=lambda _p, s=scale: s,
-                      arm=lambda _p, f=arm: f))
+        b.add(Contact(f"cone{k}", geo, law_n, fr, friction_scale=scale, arm=arm))
     else:
         geo = LinearGap(np.array(idx), a, p.cone_gap_m - law.touch_m, w)
         c = 2.0 * p.contact_damping_ratio * math.sqrt(law.axial_stiffness_N_m * m_land)
-        b.add(Contact(f"cone{k}", geo, law.law(c), fr, friction_scale=law.normal_per_axial,
-                      arm=law.arm))
+        b.add(Contact(f"cone{k}", geo, law.law(c), fr,
+                      friction_scale=law.normal_per_axial_table, arm=law.arm_table))
 
 
 def ball_rest_offset(p: MechanismParameters) -> float:
@@ -480,5 +553,8 @@ def initial_state(p: MechanismParameters, system: System) -> tuple[np.ndarray, n
     y0 = ball_rest_offset(p)
     for k, _ in strut_groups(p):
         q0[system.index(f"y_ball{k}")] = y0
-    v0[system.index("th_output")] = p.delta_omega_rad_s
+    # the output side turns at the slip speed as a rigid body (a flexible clutch body's faces
+    # with it)
+    for c in {"th_output", clutch_body_coordinate(p, "cone"), clutch_body_coordinate(p, "dogs")}:
+        v0[system.index(c)] = p.delta_omega_rad_s
     return q0, v0

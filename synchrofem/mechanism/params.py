@@ -33,7 +33,8 @@ from synchrofem.mesh import params as mesh_params
 from synchrofem.units import RPM_TO_RAD_S
 
 BODIES = ("rigid", "flexible")
-FLEXIBLE_PARTS = ("sleeve", "hub")  # parts that can be Craig-Bampton superelements
+# parts that can be Craig-Bampton superelements (docs/mbd.md, "Flexible parts")
+FLEXIBLE_PARTS = ("sleeve", "hub", "ring1", "clutch_body")
 TOLERANCES = ("nominal", "CBRmin-Ringmax", "CBRmax-Ringmin")
 FRICTION_LAWS = ("elastic-plastic", "regularized")
 STEEL_DENSITY_KEY = "steel"

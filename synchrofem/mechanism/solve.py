@@ -27,10 +27,15 @@ from functools import cached_property
 import numpy as np
 
 from synchrofem.mechanism import phases as ph
-from synchrofem.mechanism.model import build, initial_state
+from synchrofem.mechanism.model import (
+    build,
+    clutch_body_coordinate,
+    initial_state,
+    rotation_coordinate,
+)
 from synchrofem.mechanism.params import MechanismParameters
-from synchrofem.multibody.elements import Accumulator
 from synchrofem.multibody.integrate import Trajectory, simulate
+from synchrofem.multibody.integrate import element_force as force_of
 from synchrofem.units import RPM_TO_RAD_S
 
 MAX_SERIES = 4000
@@ -42,25 +47,11 @@ FORK_CONTACTS = ("fork_front", "fork_rear")
 MAX_RESTARTS = 20000
 
 
-def _element_force(el, t, q, v, n, z=None) -> np.ndarray:
-    """Generalized force of element ``el`` at (t, q, v); ``z`` its elastic-plastic friction
-    state (None: an element without one)."""
-    acc = Accumulator(f=np.zeros(n))
-    if z is None or not len(z):
-        el.apply(t, q, v, acc)
-        return acc.f
-    acc.z, acc.zdot = np.asarray(z, float), np.zeros(len(z))
-    el.apply(t, q, v, acc, slice(0, len(z)))
-    return acc.f
-
-
 def element_force(system, trajectory, name: str, j: int) -> np.ndarray:
     """Generalized force of element ``name`` at sample ``j`` of ``trajectory``."""
     i = [e.name for e in system.elements].index(name)
-    zs = system.friction_slot_map.get(i)
-    z = None if zs is None else trajectory.z[zs, j]
-    return _element_force(system.elements[i], trajectory.t[j], trajectory.q[:, j],
-                          trajectory.v[:, j], system.n, z)
+    return force_of(system, i, trajectory.t[j], trajectory.q[:, j], trajectory.v[:, j],
+                    trajectory.z[:, j])
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,7 +117,6 @@ class MechanismResult:
         j = self.samples
         t = tr.t[j]
         q, v = tr.q[:, j], tr.v[:, j]
-        n = sys.n
         out = {"t_s": t}
         for name in sys.names:
             i = sys.index(name)
@@ -147,18 +137,19 @@ class MechanismResult:
         f_ra = np.zeros(len(t))
         cone_f = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
         cone_m = {k: np.zeros(len(t)) for k in range(1, p.n_cones + 1)}
-        i_out = sys.index("th_output")
-        slots = sys.friction_slot_map
+        # the moment of face k on the output-side member (the last face: the clutch body's
+        # cone) or on ring 1's side (every other face), as the rigid model reads it
+        cone_th = {k: sys.index(clutch_body_coordinate(p, "cone") if k == p.n_cones
+                                else (rotation_coordinate(p, 1) if k == 1 else "th_ring1"))
+                   for k in range(1, p.n_cones + 1)}
         # the fork pads act on x_sleeve, or on the groove walls' own coordinates when the
         # sleeve is a superelement (x_sleeve = front wall, x_sleeve_rear = rear wall)
         fork_cols = [sys.index(c) for c in ("x_sleeve", "x_sleeve_rear") if c in sys.names]
         for i_el, el in enumerate(sys.elements):
             if not hasattr(el, "geometry"):
                 continue
-            zs = slots.get(i_el)
             for c in range(len(t)):
-                f = _element_force(el, t[c], q[:, c], v[:, c], n,
-                                   None if zs is None else tr.z[zs, j[c]])
+                f = force_of(sys, i_el, t[c], q[:, c], v[:, c], tr.z[:, j[c]])
                 if el.name in FORK_CONTACTS:
                     f_app[c] += f[fork_cols].sum()
                     continue
@@ -166,7 +157,7 @@ class MechanismResult:
                 if el.name.startswith("cone"):
                     k = int(el.name[4:])
                     cone_f[k][c] = -f[sys.index(f"x_ring{k}")]
-                    cone_m[k][c] = -f[i_out] if k == p.n_cones else -f[sys.index("th_ring1")]
+                    cone_m[k][c] = -f[cone_th[k]]
         out["F_app_N"] = f_app
         out["F_RA_N"] = f_ra
         ok = np.abs(f_ra) > RA_THRESHOLD * p.force_N

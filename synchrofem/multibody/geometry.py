@@ -23,17 +23,19 @@ radial position of a detent ball in its groove):
 The gradients are exact where the closest feature does not change; a change of feature
 (the least-overlap axis, the closest segment) is where the normal direction may turn. These
 are the piece boundaries, reported through :meth:`feature` for event location.
+
+Each geometry packs its data (``kind``, ``gf``: the layout in :mod:`.kernel`); the gap and the
+frame are evaluated by the kernel's compiled functions, the same the force loop calls.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from synchrofem.errors import InputError
-from synchrofem.multibody.laws import fdot
+from synchrofem.multibody import kernel
 
 
 def _distinct(idx) -> np.ndarray:
@@ -45,18 +47,36 @@ def _distinct(idx) -> np.ndarray:
     return idx
 
 
-def _rot90(n: np.ndarray) -> np.ndarray:
-    return np.array([-n[1], n[0]])
+class _Packed:
+    """Gap and frame of a geometry from its packed data (``kind``, ``idx``, ``gf``)."""
+
+    def gap_normal(self, q) -> tuple[float, float, float]:
+        """(g, n_x, n_y): the gap and the in-plane unit normal from A to B ((g, 0, 0) for a
+        linear gap)."""
+        return kernel.gap_normal(self.kind, self.idx, self.gf,
+                                 np.ascontiguousarray(q, dtype=float))
+
+    def gap(self, q) -> float:
+        return self.gap_normal(q)[0]
+
+    def evaluate(self, q):
+        """(g, a = dg/dq[idx] (m,), tangent columns w (m, k)) at q."""
+        m = len(self.idx)
+        a, w = np.empty(m), np.empty((kernel.MAX_TANGENTS, m))
+        g, k = kernel.frame(self.kind, self.idx, self.gf, np.ascontiguousarray(q, dtype=float),
+                            a, w)
+        return g, a, w[:k].T.copy()
 
 
 @dataclass(frozen=True, eq=False)
-class LinearGap:
+class LinearGap(_Packed):
     """g = a_loc . q[idx] + g0; tangents ``w_loc`` (len(idx), k) (k = 0: frictionless)."""
 
     idx: np.ndarray
     a_loc: np.ndarray
     g0: float
     w_loc: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    kind = kernel.LINEAR
 
     def __post_init__(self):
         object.__setattr__(self, "idx", _distinct(self.idx))
@@ -64,25 +84,13 @@ class LinearGap:
         w = np.asarray(self.w_loc, float)
         if w.size == 0:
             w = np.zeros((len(self.idx), 0))
-        object.__setattr__(self, "w_loc", w.reshape(len(self.idx), -1))
-        # plain-float copies for :meth:`local` (the force loop runs on Python floats)
-        object.__setattr__(self, "_local", (self.a_loc.tolist(), self.w_loc.T.tolist()))
-        object.__setattr__(self, "_i_f", self.idx.tolist())
-        object.__setattr__(self, "_a_f", self.a_loc.tolist())
-
-    def evaluate(self, q: np.ndarray):
-        """(g, a_loc, w_loc) at q."""
-        return self.gap(q), self.a_loc, self.w_loc
-
-    def gap(self, q) -> float:
-        """g at q (an array or a list: the force loop passes Python lists)."""
-        return fdot(self._a_f, [q[i] for i in self._i_f]) + self.g0
-
-    def local(self, q, frame_if_open: bool = True):
-        """(g, a, tangent columns) as Python floats / lists (the same values as
-        :meth:`evaluate`; ``frame_if_open`` False: (g, None, None) where g >= 0)."""
-        a, w = self._local
-        return self.gap(q), a, w
+        w = w.reshape(len(self.idx), -1)
+        if w.shape[1] > kernel.MAX_TANGENTS:
+            raise InputError("w_loc", f"at most {kernel.MAX_TANGENTS} tangents, got "
+                             f"{w.shape[1]}")
+        object.__setattr__(self, "w_loc", w)
+        object.__setattr__(self, "gf", np.concatenate([[float(self.g0), w.shape[1]],
+                                                       self.a_loc, w.T.ravel()]))
 
     def feature(self, q: np.ndarray) -> int:
         return 0
@@ -108,31 +116,8 @@ def _normals(v: np.ndarray) -> np.ndarray:
     return n / np.linalg.norm(n, axis=1)[:, None]
 
 
-class _PlanarContact:
-    """Gap, contact frame and evaluation of a planar contact from its ``_gap_normal(q) ->
-    (g, n0, n1)`` (the normal in the contact plane) and ``_B_cols`` (the columns of B_loc as
-    float pairs): a = B^T n, the tangent t = n rotated by +90 deg."""
-
-    def gap(self, q: np.ndarray) -> float:
-        return self._gap_normal(q)[0]
-
-    def local(self, q, frame_if_open: bool = True):
-        """(g, a = B^T n, [B^T t]) in plain floats, t = n rotated by +90 deg
-        (``frame_if_open`` False: (g, None, None) where g >= 0)."""
-        g, n0, n1 = self._gap_normal(q)
-        if g >= 0.0 and not frame_if_open:
-            return g, None, None
-        cols = self._B_cols
-        return (g, [b0 * n0 + b1 * n1 for b0, b1 in cols],
-                [[b1 * n0 - b0 * n1 for b0, b1 in cols]])
-
-    def evaluate(self, q: np.ndarray):
-        g, a, w = self.local(q)
-        return g, np.array(a), np.array(w).T
-
-
 @dataclass(frozen=True, eq=False)
-class ConvexPolygons(_PlanarContact):
+class ConvexPolygons(_Packed):
     """Polygon A (fixed) against polygon B translated by P = B_loc q[idx] + P0."""
 
     idx: np.ndarray
@@ -141,6 +126,7 @@ class ConvexPolygons(_PlanarContact):
     poly_a: np.ndarray
     poly_b: np.ndarray
     period: float = 0.0            # > 0: P[1] is wrapped into [0, period) (a tooth row)
+    kind = kernel.POLYGONS
 
     def __post_init__(self):
         object.__setattr__(self, "idx", _distinct(self.idx))
@@ -155,19 +141,14 @@ class ConvexPolygons(_PlanarContact):
         object.__setattr__(self, "_pb", b @ axes.T)
         object.__setattr__(self, "_box_a", (a.min(axis=0), a.max(axis=0)))
         object.__setattr__(self, "_box_b", (b.min(axis=0), b.max(axis=0)))
-        # plain floats of the bounding boxes and B for the fast path (:meth:`local`)
-        object.__setattr__(self, "_box_f", tuple(x.tolist() for x in
-                                                 (*self._box_a, *self._box_b)))
-        object.__setattr__(self, "_B_cols", self.B_loc.T.tolist())
-        object.__setattr__(self, "_axes_sign", (self._axes, self._pa.max(axis=0),
-                                                self._pa.min(axis=0), self._pb.max(axis=0),
-                                                self._pb.min(axis=0)))
-        # per axis (n_x, n_y, max_A n, min_A n, max_B n, min_B n) in plain floats
-        object.__setattr__(self, "_axis_rows", tuple(zip(*(x.tolist() for x in (
-            axes[:, 0], axes[:, 1], *self._axes_sign[1:])))))
-        object.__setattr__(self, "_pos_terms", (tuple(self.idx.tolist()),
-                                                tuple(map(tuple, self.B_loc.tolist())),
-                                                tuple(self.P0.tolist())))
+        pa, pb = self._pa, self._pb
+        object.__setattr__(self, "_axes_sign", (axes, pa.max(axis=0), pa.min(axis=0),
+                                                pb.max(axis=0), pb.min(axis=0)))
+        box = np.concatenate([*self._box_a, *self._box_b])
+        rows = np.column_stack([axes, *self._axes_sign[1:]]).ravel()
+        object.__setattr__(self, "gf", np.concatenate([[float(self.period)], self.P0,
+                                                       self.B_loc.ravel(), box,
+                                                       [len(axes)], rows]))
 
     def _overlaps(self, P):
         ax, max_a, min_a, max_b0, min_b0 = self._axes_sign
@@ -182,57 +163,6 @@ class ConvexPolygons(_PlanarContact):
         if self.period > 0:
             P[1] = P[1] % self.period
         return P
-
-    def _box_gap(self, P) -> tuple[float, np.ndarray]:
-        """Separation of the bounding boxes (> 0: apart; a lower bound of the distance) and
-        the unit normal (from A to B) of the axis along which they are apart."""
-        (alo, ahi), (blo, bhi) = self._box_a, self._box_b
-        below, above = alo - (bhi + P), (blo + P) - ahi
-        sep = np.maximum(below, above)
-        k = int(np.argmax(sep))
-        n = np.zeros(2)
-        n[k] = 1.0 if above[k] >= below[k] else -1.0
-        return float(sep[k]), n
-
-    def _position_f(self, q) -> tuple[float, float]:
-        """:meth:`position` in plain floats (q an array or a list)."""
-        idx, (b0, b1), (c0, c1) = self._pos_terms
-        qs = [q[i] for i in idx]
-        p0 = fdot(b0, qs) + c0
-        p1 = fdot(b1, qs) + c1
-        if self.period > 0:
-            p1 = p1 % self.period
-        return float(p0), float(p1)
-
-    def _gap_normal(self, q) -> tuple[float, float, float]:
-        """(g, n_x, n_y): the gap and the unit normal (from A to B) in the plane, in plain
-        floats. Apart along a box axis, that axis is the normal (continuous with the
-        polygons' own normal where an axis-parallel face touches first, e.g. a tooth flank);
-        overlapping boxes: the separating-axis test, overlap along axis n
-        o(n) = min(max_A n - min_B n, max_B n - min_A n), the least one (the first of
-        equal ones) and its sign."""
-        p0, p1 = self._position_f(q)
-        alo0, alo1, ahi0, ahi1, blo0, blo1, bhi0, bhi1 = (*self._box_f[0], *self._box_f[1],
-                                                          *self._box_f[2], *self._box_f[3])
-        below0, below1 = alo0 - (bhi0 + p0), alo1 - (bhi1 + p1)
-        above0, above1 = (blo0 + p0) - ahi0, (blo1 + p1) - ahi1
-        sep0, sep1 = max(below0, above0), max(below1, above1)
-        if sep0 >= sep1:             # np.argmax: the first of equal maxima
-            if sep0 > 0.0:
-                return sep0, (1.0 if above0 >= below0 else -1.0), 0.0
-        elif sep1 > 0.0:
-            return sep1, 0.0, (1.0 if above1 >= below1 else -1.0)
-        best = None
-        for n0, n1, max_a, min_a, max_b, min_b in self._axis_rows:
-            shift = n0 * p0 + n1 * p1
-            o1 = max_a - (min_b + shift)          # B must move along +n by o1 to separate
-            o2 = (max_b + shift) - min_a          # ... or along -n by o2
-            o = o1 if o1 <= o2 else o2
-            if best is None or o < best[0]:
-                best = (o, n0, n1) if o1 <= o2 else (o, -n0, -n1)
-        o, n0, n1 = best
-        return -o, n0, n1
-
 
     def normal(self, q: np.ndarray) -> np.ndarray:
         """Contact normal (2D, from A to B) of the least-overlap axis."""
@@ -250,7 +180,7 @@ class ConvexPolygons(_PlanarContact):
 
 
 @dataclass(frozen=True, eq=False)
-class CirclePolyline(_PlanarContact):
+class CirclePolyline(_Packed):
     """Circle of radius ``radius`` centred at P = B_loc q[idx] + P0 against the polyline
     ``vertices`` (open, of body A); the circle lies on the left of the polyline's direction."""
 
@@ -259,6 +189,7 @@ class CirclePolyline(_PlanarContact):
     P0: np.ndarray
     radius: float
     vertices: np.ndarray
+    kind = kernel.CIRCLE
 
     def __post_init__(self):
         object.__setattr__(self, "idx", _distinct(self.idx))
@@ -271,13 +202,9 @@ class CirclePolyline(_PlanarContact):
             raise InputError("radius", f"must be > 0, got {self.radius:g}")
         object.__setattr__(self, "vertices", v)
         e = v[1:] - v[:-1]
-        object.__setattr__(self, "_segments", tuple(zip(*(x.tolist() for x in
-                                                          (v[:-1, 0], v[:-1, 1], e[:, 0],
-                                                           e[:, 1])))))
-        object.__setattr__(self, "_B_cols", self.B_loc.T.tolist())
-        object.__setattr__(self, "_pos_terms", (tuple(self.idx.tolist()),
-                                                tuple(map(tuple, self.B_loc.tolist())),
-                                                tuple(self.P0.tolist())))
+        segments = np.column_stack([v[:-1], e]).ravel()
+        object.__setattr__(self, "gf", np.concatenate([[float(self.radius)], self.P0,
+                                                       self.B_loc.ravel(), [len(e)], segments]))
 
     def _closest(self, P):
         a, b = self.vertices[:-1], self.vertices[1:]
@@ -287,29 +214,6 @@ class CirclePolyline(_PlanarContact):
         d = np.linalg.norm(P - c, axis=1)
         k = int(np.argmin(d))
         return k, c[k], d[k], t[k]
-
-    def _gap_normal(self, q) -> tuple[float, float, float]:
-        """(g, n_x, n_y) in plain floats: distance to the closest segment minus the radius,
-        normal from the closest point to the centre."""
-        idx, (b0, b1), (c0, c1) = self._pos_terms
-        qs = [q[i] for i in idx]
-        px = float(fdot(b0, qs) + c0)
-        py = float(fdot(b1, qs) + c1)
-        best = None
-        for k, (ax, ay, ex, ey) in enumerate(self._segments):
-            t = ((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey)
-            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-            dx, dy = px - (ax + t * ex), py - (ay + t * ey)
-            d = math.sqrt(dx * dx + dy * dy)
-            if best is None or d < best[0]:      # np.argmin: the first of equal minima
-                best = (d, dx, dy, k)
-        d, dx, dy, k = best
-        if d > 0:
-            return d - self.radius, dx / d, dy / d
-        ax, ay, ex, ey = self._segments[k]       # centre on the polyline: left normal
-        e = math.sqrt(ex * ex + ey * ey)
-        return d - self.radius, -ey / e, ex / e
-
 
     def feature(self, q: np.ndarray) -> int:
         P = self.B_loc @ q[self.idx] + self.P0

@@ -39,10 +39,12 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import Radau, solve_ivp
+from scipy.linalg import lapack
 
 from synchrofem.errors import InputError
-from synchrofem.multibody.elements import Accumulator, Contact
+from synchrofem.multibody import kernel
+from synchrofem.multibody.elements import Contact
 from synchrofem.multibody.system import System
 
 ENERGY_STATES = ("external_work_J", "friction_dissipation_J", "contact_damping_J",
@@ -51,76 +53,82 @@ N_ENERGY = len(ENERGY_STATES)
 Z_ATOL_M = 1e-10        # absolute tolerance of the elastic tangential displacements
 
 
-def _rhs(sys: System, t, y, jac=False, closed=None):
-    n = sys.n
-    nz = sys.n_friction_states
-    q, v = y[:n], y[n:2 * n]
-    # the elements run on Python lists (scalar access to a few coordinates each is far
-    # cheaper on lists than on arrays); acc.f is a list here, an array again on return
-    f = (-(sys.K @ q) - sys.C @ v).tolist() if sys.has_elastic else [0.0] * n
-    acc = Accumulator(f=f)
-    if nz:                               # lists, as f (arrays again on return)
-        acc.z = y[2 * n + N_ENERGY:].tolist()
-        acc.zdot = [0.0] * nz
-    if jac:
-        acc.dq = -sys.K.copy()
-        acc.dv = -sys.C.copy()
-        if nz:
-            acc.df_dz = np.zeros((n, nz))
-            acc.dz_dq = np.zeros((nz, n))
-            acc.dz_dv = np.zeros((nz, n))
-            acc.dz_dz = np.zeros((nz, nz))
-    pos, A, g0 = sys.linear_gaps
-    skip = set(pos[(A @ q + g0) >= 0.0].tolist()) if len(pos) else set()
-    q, v = q.tolist(), v.tolist()
-    slots = sys.friction_slot_map
-    # an open contact with z = 0 adds nothing (z' = 0, no force): skipped outright
-    zl = acc.z if nz and not jac else None
-    for i, e in enumerate(sys.elements):
-        zs = slots.get(i)
-        if zs is None:
-            if i not in skip:
-                e.apply(t, q, v, acc)
-            continue
-        mode = None if closed is None else i in closed
-        if i in skip and not mode:
-            if zl is None or any(zl[zs]):
-                e.relax(acc, zs)
-        else:
-            e.apply(t, q, v, acc, zs, mode)
-    acc.f = np.array(acc.f)
-    if nz:
-        acc.z, acc.zdot = np.array(acc.z), np.array(acc.zdot)
-    return acc
+class DenseRadau(Radau):
+    """scipy's Radau IIA with its dense LU factorizations and solves called straight on
+    LAPACK getrf / getrs (the routines scipy.linalg.lu_factor / lu_solve call), without the
+    wrappers' per-call checks (finite entries, array-API dispatch): on the mechanism's
+    few-ten-state systems the wrappers' overhead exceeded the factorizations' own cost. A
+    singular iteration matrix (getrf info > 0) gives non-finite Newton increments, which the
+    method treats as a failed Newton iteration (a smaller step), as it does with scipy's."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        if not isinstance(self.I, np.ndarray):       # sparse Jacobian: scipy's own
+            return
+
+        def lu(A):
+            self.nlu += 1
+            getrf = lapack.zgetrf if np.iscomplexobj(A) else lapack.dgetrf
+            factor, piv, _ = getrf(A, overwrite_a=True)
+            return factor, piv
+
+        def solve_lu(LU, b):
+            factor, piv = LU
+            getrs = lapack.zgetrs if np.iscomplexobj(factor) else lapack.dgetrs
+            return getrs(factor, piv, b, overwrite_b=True)[0]
+
+        self.lu = lu
+        self.solve_lu = solve_lu
 
 
-def rhs(sys: System, t, y, closed=None) -> np.ndarray:
+def modes(sys: System, closed=None) -> np.ndarray:
+    """The friction mode of every element for :mod:`.kernel`: ``closed`` the element
+    positions whose elastic-plastic law is in the closed mode, the others open (None: every
+    contact follows the sign of its gap)."""
+    if closed is None:
+        return np.full(len(sys.elements), kernel.MODE_GAP, np.int64)
+    out = np.full(len(sys.elements), kernel.MODE_OPEN, np.int64)
+    out[list(closed)] = kernel.MODE_CLOSED
+    return out
+
+
+def _kernel_args(sys: System, t: float, mode: np.ndarray):
+    pk = sys.packed
+    return (sys.n, sys.n_friction_states, mode, pk.actuator_forces(t), pk.E, pk.IP, pk.FP,
+            sys.M_inv, sys.K, sys.C, sys.has_elastic)
+
+
+def rhs(sys: System, t, y, closed=None, mode=None) -> np.ndarray:
     """dy/dt; ``closed``: element positions whose friction law is in the closed mode
-    (None: every contact whose gap is shut)."""
-    n = sys.n
-    v = y[n:2 * n]
-    acc = _rhs(sys, t, y, closed=closed)
-    d_struct = float(v @ sys.C @ v) if sys.has_elastic else 0.0
-    parts = [v, sys.M_inv @ acc.f, (acc.external, acc.friction, acc.damping, d_struct)]
-    if acc.zdot is not None:
-        parts.append(acc.zdot)
-    return np.concatenate(parts)
+    (None: every contact whose gap is shut); ``mode``: the same as :func:`modes` gives
+    (precomputed for a segment)."""
+    mode = modes(sys, closed) if mode is None else mode
+    return kernel.rhs(float(t), np.ascontiguousarray(y, dtype=float),
+                      *_kernel_args(sys, t, mode))
 
 
-def jacobian(sys: System, t, y, closed=None) -> np.ndarray:
-    n = sys.n
-    acc = _rhs(sys, t, y, jac=True, closed=closed)
-    J = np.zeros((len(y), len(y)))
-    J[:n, n:2 * n] = np.eye(n)
-    J[n:2 * n, :n] = sys.M_inv @ acc.dq
-    J[n:2 * n, n:2 * n] = sys.M_inv @ acc.dv
-    if acc.zdot is not None:
-        z0 = 2 * n + N_ENERGY
-        J[n:2 * n, z0:] = sys.M_inv @ acc.df_dz
-        J[z0:, :n] = acc.dz_dq
-        J[z0:, n:2 * n] = acc.dz_dv
-        J[z0:, z0:] = acc.dz_dz
-    return J
+def jacobian(sys: System, t, y, closed=None, mode=None) -> np.ndarray:
+    """d(dy/dt)/dy of :func:`rhs` (the geometric derivatives of the contact normals left
+    out)."""
+    mode = modes(sys, closed) if mode is None else mode
+    return kernel.jacobian(float(t), np.ascontiguousarray(y, dtype=float),
+                           *_kernel_args(sys, t, mode))
+
+
+def element_force(sys: System, position: int, t: float, q, v, z=None) -> np.ndarray:
+    """Generalized force of element ``position`` alone at (t, q, v) and the friction states
+    ``z`` of the whole system (None: zero)."""
+    pk = sys.packed
+    n, nz = sys.n, sys.n_friction_states
+    z = np.zeros(nz) if z is None else np.ascontiguousarray(z, dtype=float)
+    active = np.zeros(len(sys.elements), np.bool_)
+    active[position] = True
+    f, zdot, pw, empty = np.zeros(n), np.zeros(nz), np.zeros(3), np.zeros((0, 0))
+    kernel.evaluate(float(t), np.ascontiguousarray(q, dtype=float),
+                    np.ascontiguousarray(v, dtype=float), z, modes(sys), pk.actuator_forces(t),
+                    pk.E, pk.IP, pk.FP, active, False, f, zdot, pw, empty, empty, empty, empty,
+                    empty, empty)
+    return f
 
 
 @dataclass(frozen=True, eq=False)
@@ -204,7 +212,7 @@ def _gap_event(el: Contact, n: int, direction: float, level: float = 0.0):
 def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None,
              max_step: float = math.inf, stops=(), max_events: int = 2000,
              first_step: float | None = None, hysteresis_m: float = 1e-7,
-             method: str = "Radau", stop_contacts=()) -> Trajectory:
+             method="Radau", stop_contacts=()) -> Trajectory:
     """Integrate from (q0, v0) at t = 0 to ``t_end`` or to the first stop condition.
 
     ``stops``: [(name, fun(t, y) -> float, direction)] -- the run ends where fun crosses zero
@@ -245,14 +253,16 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
         also the set of closed contacts (the friction modes of the segment)."""
         out, shut_set = [], set()
         for e in contacts:
-            shut = closed if e is fired else e.geometry.gap(yy[:n]) < 0
-            out.append(_gap_event(e, n, 1.0 if shut else -1.0, hysteresis_m if shut else 0.0))
-            if shut:
+            is_shut = closed if e is fired else e.geometry.gap(yy[:n]) < 0
+            out.append(_gap_event(e, n, 1.0 if is_shut else -1.0,
+                                  hysteresis_m if is_shut else 0.0))
+            if is_shut:
                 shut_set.add(position[id(e)])
         return out, frozenset(shut_set)
 
-    ev, modes = watch(y)
+    ev, shut = watch(y)
     h0 = first_step
+    solver = DenseRadau if method == "Radau" else method
     while t < t_end:
         restart = restarts < max_events
         for f, e in zip(ev, contacts):
@@ -260,9 +270,10 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
         funcs = ev + [f for _, f in stop_funcs]
         # past max_events the gaps no longer restart the integration: the friction modes
         # then follow the gaps' signs
-        seg = modes if restart else None
-        sol = solve_ivp(lambda tt, yy: rhs(sys, tt, yy, seg), (t, t_end), y, method=method,
-                        jac=lambda tt, yy: jacobian(sys, tt, yy, seg), rtol=rtol, atol=atol,
+        seg = modes(sys, shut if restart else None)
+        sol = solve_ivp(lambda tt, yy: rhs(sys, tt, yy, mode=seg), (t, t_end), y,
+                        method=solver, jac=lambda tt, yy: jacobian(sys, tt, yy, mode=seg),
+                        rtol=rtol, atol=atol,
                         max_step=max_step, events=funcs, first_step=h0)
         nfev += sol.nfev
         njev += sol.njev
@@ -293,7 +304,7 @@ def simulate(sys: System, q0, v0, t_end: float, *, rtol: float = 1e-7, atol=None
             t = t_hit
             break
         y = sol.y_events[i_hit][-1].copy()
-        ev, modes = watch(y, contacts[i_hit], closing)
+        ev, shut = watch(y, contacts[i_hit], closing)
         # restart with the step the solver last took (not from a tiny initial step)
         if len(sol.t) > 2:
             h0 = min(max(float(sol.t[-2] - sol.t[-3]), 1e-9), 0.5 * (t_end - t_hit))

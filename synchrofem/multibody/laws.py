@@ -62,18 +62,24 @@ from the bodies is -T . v_t, so the dissipated power is
 As k_t -> infinity (z_max -> 0) the law tends to the set-valued Coulomb law: stick with no
 elastic slip, slip at mu N; tests/test_multibody.py checks the stick (displacement F / k_t),
 the slide (closed form) and the energy balance.
+
+The formulas are evaluated by the compiled functions of :mod:`.kernel` (the force loop's);
+the functions here wrap them for single calls.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from synchrofem.errors import InputError
+from synchrofem.multibody import kernel
+from synchrofem.multibody.kernel import DAMPING_ONSET_M
 
-DAMPING_ONSET_M = 1e-6
+__all__ = ["DAMPING_ONSET_M", "Friction", "Penalty", "PiecewiseLinear", "PlasticRate",
+           "Tabulated", "elastic_plastic", "friction_factor", "normal_force", "plastic_rate"]
 
 
 @dataclass(frozen=True)
@@ -82,12 +88,17 @@ class Penalty:
 
     stiffness_N_m: float
     damping_Ns_m: float = 0.0
+    kind = kernel.PENALTY
 
     def __post_init__(self):
         if not self.stiffness_N_m > 0:
             raise InputError("stiffness_N_m", f"must be > 0, got {self.stiffness_N_m:g}")
         if self.damping_Ns_m < 0:
             raise InputError("damping_Ns_m", f"must be >= 0, got {self.damping_Ns_m:g}")
+
+    @cached_property
+    def packed(self) -> np.ndarray:
+        return np.array([self.stiffness_N_m, self.damping_Ns_m], float)
 
     def elastic(self, p: float) -> tuple[float, float]:
         """(F_e, dF_e/dp) at penetration p > 0."""
@@ -108,6 +119,7 @@ class Tabulated:
     penetration_m: tuple[float, ...]
     force_N: tuple[float, ...]
     damping_Ns_m: float = 0.0
+    kind = kernel.TABULATED
 
     def __post_init__(self):
         p = np.asarray(self.penetration_m, float)
@@ -118,6 +130,11 @@ class Tabulated:
             raise InputError("penetration_m", "must start at (0, 0) and increase strictly")
         if np.any(np.diff(f) < 0):
             raise InputError("force_N", "must not decrease with the penetration")
+
+    @cached_property
+    def packed(self) -> np.ndarray:
+        return np.concatenate([[self.damping_Ns_m, len(self.penetration_m)],
+                               self.penetration_m, self.force_N]).astype(float)
 
     @property
     def damping(self) -> float:
@@ -145,16 +162,34 @@ class Tabulated:
 
 def normal_force(law, p: float, pdot: float) -> tuple[float, float, float, float]:
     """(N, dN/dp, dN/dpdot, dissipated power D) of ``law`` at penetration p > 0."""
-    fe, ke = law.elastic(p)
-    c = law.damping
-    if p < DAMPING_ONSET_M:
-        c_p, dc_dp = c * p / DAMPING_ONSET_M, c / DAMPING_ONSET_M
-    else:
-        c_p, dc_dp = c, 0.0
-    n = fe + c_p * pdot
-    if n <= 0.0:
-        return 0.0, 0.0, 0.0, -fe * pdot
-    return n, ke + dc_dp * pdot, c_p, c_p * pdot * pdot
+    return kernel.normal_force(law.kind, law.packed, float(p), float(pdot))
+
+
+@dataclass(frozen=True)
+class PiecewiseLinear:
+    """y(x) through the points (x_i, y_i), constant beyond the ends (np.interp); one point: a
+    constant. A contact's friction scale and arm as functions of the penetration."""
+
+    x: tuple[float, ...]
+    y: tuple[float, ...]
+
+    def __post_init__(self):
+        x, y = np.asarray(self.x, float), np.asarray(self.y, float)
+        if x.ndim != 1 or len(x) < 1 or x.shape != y.shape:
+            raise InputError("x", "needs >= 1 point and as many values")
+        if np.any(np.diff(x) <= 0) or not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
+            raise InputError("x", "must be finite and increase strictly")
+
+    @classmethod
+    def constant(cls, value: float) -> PiecewiseLinear:
+        return cls((0.0,), (float(value),))
+
+    @cached_property
+    def packed(self) -> np.ndarray:
+        return np.concatenate([[len(self.x)], self.x, self.y]).astype(float)
+
+    def __call__(self, x: float) -> float:
+        return float(np.interp(x, self.x, self.y))
 
 
 @dataclass(frozen=True)
@@ -192,11 +227,10 @@ class Friction:
 def friction_factor(v_t: np.ndarray, eps: float, jac: bool = True):
     """phi(v) = v / sqrt(|v|^2 + eps^2) and (``jac``) its Jacobian d phi / d v (k x k)."""
     v_t = np.atleast_1d(np.asarray(v_t, float))
-    s = math.sqrt(float(v_t @ v_t) + eps * eps)
-    phi = v_t / s
-    if not jac:
-        return phi, None
-    return phi, (np.eye(len(v_t)) - np.outer(phi, phi)) / s
+    k = len(v_t)
+    phi, dphi = np.empty(k), np.empty((k, k))
+    kernel.friction_factor(v_t, k, float(eps), phi, dphi)
+    return phi, (dphi if jac else None)
 
 
 @dataclass(frozen=True)
@@ -211,43 +245,25 @@ class PlasticRate:
     dzmax: np.ndarray | None = None
 
 
-def fdot(a, b) -> float:
-    """a . b of two short sequences of floats (a plain loop: the force loop's vectors have
-    one to four entries, where numpy's call overhead dominates)."""
-    s = 0.0
-    for x, y in zip(a, b):
-        s += x * y
-    return s
-
-
-def plastic_rate(z: list[float], v_t: list[float], z_max: float, tau_s: float
-                 ) -> tuple[list[float], float, float]:
-    """(z', lambda, |z|) of :func:`elastic_plastic` on plain floats (the force loop's path):
-    z' = v_t - lambda z / |z|, lambda = max(0, |z| - z_max) / tau."""
-    nz = math.sqrt(fdot(z, z))
-    if nz == 0.0 or nz - z_max <= 0.0:
-        return list(v_t), 0.0, nz
-    lam = (nz - z_max) / tau_s
-    return [v - lam * (x / nz) for x, v in zip(z, v_t)], lam, nz
+def plastic_rate(z, v_t, z_max: float, tau_s: float) -> tuple[np.ndarray, float, float]:
+    """(z', lambda, |z|) of :func:`elastic_plastic`: z' = v_t - lambda z / |z|,
+    lambda = max(0, |z| - z_max) / tau."""
+    z = np.atleast_1d(np.asarray(z, float))
+    v_t = np.atleast_1d(np.asarray(v_t, float))
+    zdot = np.empty(len(z))
+    lam, nz = kernel.plastic_rate(z, v_t, len(z), float(z_max), float(tau_s), zdot)
+    return zdot, lam, nz
 
 
 def elastic_plastic(z: np.ndarray, v_t: np.ndarray, z_max: float, tau_s: float,
                     jac: bool = True) -> PlasticRate:
     """Rate of the elastic tangential displacement z (module docstring) at slip velocity v_t
-    and slip limit z_max = mu N / k_t >= 0 (values from :func:`plastic_rate`)."""
-    z = np.asarray(z, float)
-    v_t = np.asarray(v_t, float)
-    k = len(z)
-    zdot, lam, nz = plastic_rate(z.tolist(), v_t.tolist(), z_max, tau_s)
-    zdot = np.array(zdot)
+    and slip limit z_max = mu N / k_t >= 0."""
+    z = np.atleast_1d(np.asarray(z, float))
+    zdot, lam, nz = plastic_rate(z, v_t, z_max, tau_s)
     if not jac:
         return PlasticRate(zdot, lam)
-    if nz == 0.0:          # the limit of z' = v_t - (z - z_max n) / tau at z -> 0
-        dz = -np.eye(k) / tau_s if z_max == 0.0 else np.zeros((k, k))
-        return PlasticRate(zdot, 0.0, dz, np.eye(k), np.zeros(k))
-    if nz - z_max <= 0.0:
-        return PlasticRate(zdot, 0.0, np.zeros((k, k)), np.eye(k), np.zeros(k))
-    n = z / nz
-    nn = np.outer(n, n)
-    dz = -nn / tau_s - (lam / nz) * (np.eye(k) - nn)
-    return PlasticRate(zdot, lam, dz, np.eye(k), n / tau_s)
+    k = len(z)
+    dz, dzmax = np.empty((k, k)), np.empty(k)
+    kernel.plastic_rate_jacobian(z, k, float(z_max), float(tau_s), lam, nz, dz, dzmax)
+    return PlasticRate(zdot, lam, dz, np.eye(k), dzmax)

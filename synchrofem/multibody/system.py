@@ -24,6 +24,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from synchrofem.errors import InputError
+from synchrofem.multibody.elements import Packed, pack
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,22 +57,6 @@ class System:
         return bool(np.any(self.K) or np.any(self.C))
 
     @cached_property
-    def linear_gaps(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(element positions, A (m, n), g0 (m,)) of the contacts on linear gaps: all their
-        gaps in one product (an open one is skipped without evaluating it)."""
-        pos, rows, g0 = [], [], []
-        for i, e in enumerate(self.elements):
-            geo = getattr(e, "geometry", None)
-            if geo is not None and type(geo).__name__ == "LinearGap":
-                row = np.zeros(self.n)
-                row[geo.idx] = geo.a_loc
-                pos.append(i)
-                rows.append(row)
-                g0.append(geo.g0)
-        A = np.array(rows) if rows else np.zeros((0, self.n))
-        return np.array(pos, np.int64), A, np.array(g0, float)
-
-    @cached_property
     def friction_slots(self) -> tuple[tuple[int, slice], ...]:
         """(element position, slice of the elastic-plastic friction states z) of every contact
         with an elastic-plastic friction law, in element order."""
@@ -86,6 +71,11 @@ class System:
     @cached_property
     def friction_slot_map(self) -> dict[int, slice]:
         return dict(self.friction_slots)
+
+    @cached_property
+    def packed(self) -> Packed:
+        """The elements laid out for the compiled force loop (:mod:`.kernel`)."""
+        return pack(self.elements, self.friction_slot_map)
 
     @property
     def n_friction_states(self) -> int:
