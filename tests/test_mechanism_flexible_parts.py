@@ -21,6 +21,7 @@ from synchrofem.mechanism.model import (
     torsion_held,
     torsion_superelement,
 )
+from synchrofem.studies import mbd as mbd_study
 
 
 @pytest.fixture(scope="module")
@@ -184,3 +185,19 @@ def test_stiff_ring_and_clutch_body_reproduce_the_rigid_mechanism(rigid):
     assert r.status == rigid.status == "engaged"
     assert r.sync_time_s == pytest.approx(rigid.sync_time_s, rel=1e-3)
     assert r.trajectory.energy_balance_error < 1e-3
+
+
+def test_study_flexible_parts_cases_and_labels():
+    """The mbd study's [flexible_parts] table adds one flexible-cone case per synchronizer with
+    those parts reduced; DC-170's clutch body (its cone keyed to the input) is refused by
+    key."""
+    config = {"synchronizers": ["SC-74"], "tolerance_bodies": [], "tangential_stiffness_ratios":
+              [], "flexible_parts": {"SC-74": ["sleeve", "ring1"]}}
+    cases = mbd_study._cases(config)
+    extra = [c for c in cases if c[3] is not None]
+    assert extra == [("SC-74", "flexible", "nominal", ("parts", ("sleeve", "ring1")), "mesh")]
+    assert mbd_study._label(*extra[0]) == "SC-74_flexible_nominal_parts-sleeve+ring1"
+    assert mbd_study._variant_fields(extra[0][3]) == {"flexible_parts": ("sleeve", "ring1")}
+    with pytest.raises(InputError) as e:
+        mbd_study._cases(config | {"flexible_parts": {"DC-170": ["clutch_body"]}})
+    assert e.value.parameter == "flexible_parts.DC-170"

@@ -12,7 +12,7 @@ from synchrofem.errors import InputError
 from synchrofem.multibody.elements import Actuator, ConstantTorque, Contact, Spring
 from synchrofem.multibody.geometry import CirclePolyline, ConvexPolygons, LinearGap
 from synchrofem.multibody.integrate import N_ENERGY, jacobian, rhs, simulate
-from synchrofem.multibody.laws import Friction, Penalty, Tabulated, normal_force
+from synchrofem.multibody.laws import Friction, Penalty, PiecewiseLinear, Tabulated, normal_force
 from synchrofem.multibody.mobility import Joint, gruebler_kutzbach, mobility
 from synchrofem.multibody.system import SystemBuilder
 
@@ -305,3 +305,18 @@ def test_analytic_jacobian_matches_central_differences(z_scale):
     assert np.all(row_scale > 0)
     err = np.abs(Ja - Jf) / row_scale
     assert err.max() < 1e-6, (err.max(), np.unravel_index(err.argmax(), err.shape))
+
+
+def test_piecewise_linear_is_numpy_interp():
+    """The compiled table lookup (friction scale, arm) against numpy's np.interp: inside,
+    at the points, beyond both ends, and a one-point table (a constant)."""
+    rng = np.random.default_rng(3)
+    x = np.sort(rng.uniform(0.0, 1e-3, 7))
+    y = rng.normal(size=7)
+    table = PiecewiseLinear(tuple(x), tuple(y))
+    probes = np.concatenate([rng.uniform(-1e-3, 2e-3, 200), x])
+    got = np.array([table(t) for t in probes])
+    np.testing.assert_allclose(got, np.interp(probes, x, y), rtol=1e-13, atol=1e-15)
+    assert PiecewiseLinear.constant(9.0)(-5.0) == PiecewiseLinear.constant(9.0)(5.0) == 9.0
+    with pytest.raises(InputError):
+        PiecewiseLinear((0.0, 0.0), (1.0, 2.0))

@@ -33,6 +33,11 @@ import numba
 import numpy as np
 
 njit = numba.njit(cache=True, nogil=True)
+# the leaf functions (geometry, laws, tables) are inlined where they are called: a compiled
+# call passing a few arrays costs ~100 ns in reference counting, more than a leaf's
+# arithmetic (measured: a linear gap's frame 115 ns as a call; the right-hand side of SC-74
+# 13 -> 9.8 us). Inlining the element functions too (8.5 us) doubled the compile time.
+inline = numba.njit(cache=True, nogil=True, inline="always")
 
 DAMPING_ONSET_M = 1e-6
 
@@ -51,7 +56,7 @@ MAX_TANGENTS = 2
 
 # --- laws -------------------------------------------------------------------------------------
 
-@njit
+@inline
 def normal_force(kind, lf, p, pdot):
     """(N, dN/dp, dN/dpdot, dissipated power D) at penetration p > 0 (:mod:`.laws`)."""
     if kind == PENALTY:
@@ -77,14 +82,24 @@ def normal_force(kind, lf, p, pdot):
     return n, ke + dc_dp * pdot, c_p, c_p * pdot * pdot
 
 
-@njit
+@inline
 def interp(table, x):
-    """np.interp(x, xs, ys) of a packed table [m, xs (m), ys (m)]."""
+    """np.interp(x, xs, ys) of a packed table [m, xs (m), ys (m)]: constant beyond the ends,
+    linear between the points (a plain search: the tables have 1 to a few tens of points)."""
     m = int(table[0])
-    return np.interp(x, table[1:1 + m], table[1 + m:1 + 2 * m])
+    if x <= table[1] or m == 1:
+        return table[1 + m]
+    if x >= table[m]:
+        return table[2 * m]
+    j = 1
+    while table[1 + j] < x:
+        j += 1
+    x0, x1 = table[j], table[1 + j]
+    y0, y1 = table[m + j], table[1 + m + j]
+    return y0 + (y1 - y0) * (x - x0) / (x1 - x0)
 
 
-@njit
+@inline
 def friction_factor(vt, k, eps, phi, dphi):
     """phi = v / sqrt(|v|^2 + eps^2) of the first k entries of vt into phi, and its Jacobian
     (I - phi phi^T) / s into dphi; returns s."""
@@ -100,7 +115,7 @@ def friction_factor(vt, k, eps, phi, dphi):
     return s
 
 
-@njit
+@inline
 def plastic_rate(z, vt, k, z_max, tau, zdot):
     """z' = v_t - lambda z / |z|, lambda = max(0, |z| - z_max) / tau into zdot (first k
     entries); returns (lambda, |z|)."""
@@ -118,7 +133,7 @@ def plastic_rate(z, vt, k, z_max, tau, zdot):
     return lam, nz
 
 
-@njit
+@inline
 def plastic_rate_jacobian(z, k, z_max, tau, lam, nz, dz, dzmax):
     """d z'/d z (k x k) into dz and d z'/d z_max (k) into dzmax (d z'/d v_t = I)."""
     for i in range(k):
@@ -142,7 +157,7 @@ def plastic_rate_jacobian(z, k, z_max, tau, lam, nz, dz, dzmax):
 
 # --- geometries -------------------------------------------------------------------------------
 
-@njit
+@inline
 def _position(idx, gf, q):
     m = len(idx)
     p0, p1 = gf[1], gf[2]
@@ -153,7 +168,7 @@ def _position(idx, gf, q):
     return p0, p1
 
 
-@njit
+@inline
 def _polygons(idx, gf, q):
     m = len(idx)
     p0, p1 = _position(idx, gf, q)
@@ -187,7 +202,7 @@ def _polygons(idx, gf, q):
     return -best, bn0, bn1
 
 
-@njit
+@inline
 def _circle(idx, gf, q):
     m = len(idx)
     px, py = _position(idx, gf, q)
@@ -211,7 +226,7 @@ def _circle(idx, gf, q):
     return best - gf[0], -ey / e, ex / e
 
 
-@njit
+@inline
 def gap_normal(kind, idx, gf, q):
     """(g, n_x, n_y) of a geometry (the in-plane normal; (g, 0, 0) for a linear gap)."""
     if kind == LINEAR:
@@ -225,7 +240,7 @@ def gap_normal(kind, idx, gf, q):
     return _circle(idx, gf, q)
 
 
-@njit
+@inline
 def frame(kind, idx, gf, q, a, w):
     """Gap g, normal a = dg/dq (into a, m entries) and tangent columns (rows of w); returns
     (g, number of tangents)."""
@@ -248,7 +263,7 @@ def frame(kind, idx, gf, q, a, w):
 
 # --- elements ---------------------------------------------------------------------------------
 
-@njit
+@inline
 def _relax(zs, nzs, z, zdot, kt, tau, pw, jac, dz_dz):
     """Open contact: z' = -z / tau, D = k_t |z|^2 / tau (no force)."""
     s = 0.0
@@ -262,20 +277,20 @@ def _relax(zs, nzs, z, zdot, kt, tau, pw, jac, dz_dz):
 
 @njit
 def _elastic_plastic(zs, k, idx, m, z, zdot, w, vt, mu, mu_n, dn_dp, dn_dpdot, a,
-                     kt, ct, tau, f, pw, jac, dq, dv, df_dz, dz_dq, dz_dv, dz_dz):
+                     kt, ct, tau, f, pw, jac, dq, dv, df_dz, dz_dq, dz_dv, dz_dz, scratch):
     """T = -(k_t z + c_t v_t) along the tangents, capped at |T| <= mu N (:mod:`.laws`);
-    dn_* include the count and the friction scale (d(mu N)/dq = -mu dn_dp a)."""
+    dn_* include the count and the friction scale (d(mu N)/dq = -mu dn_dp a); ``scratch``
+    (>= 3 k entries) holds z', T and the cap direction."""
     zl = z[zs:zs + k]
-    zd = np.empty(k)
+    zd, T, u = scratch[:k], scratch[k:2 * k], scratch[2 * k:3 * k]
     lam, nz = plastic_rate(zl, vt, k, mu_n / kt, tau, zd)
-    T = np.empty(k)
     size = 0.0
     for i in range(k):
         T[i] = -(kt * zl[i] + ct * vt[i])
         size += T[i] * T[i]
     size = math.sqrt(size)
     capped = size > mu_n
-    u = np.zeros(k)
+    u[:] = 0.0
     if capped:
         for i in range(k):
             u[i] = T[i] / size if size > 0.0 else 0.0
@@ -341,10 +356,10 @@ def _elastic_plastic(zs, k, idx, m, z, zdot, w, vt, mu, mu_n, dn_dp, dn_dpdot, a
 
 @njit
 def _contact(e, mode, idx, FP, q, v, z, zdot, f, pw, jac, dq, dv, df_dz, dz_dq, dz_dv,
-             dz_dz):
+             dz_dz, a, w, scratch):
+    """One contact; ``a`` (>= m), ``w`` (MAX_TANGENTS x >= m) and ``scratch`` (>= 4
+    MAX_TANGENTS) are work arrays of the caller."""
     m = e[C_M]
-    a = np.empty(m)
-    w = np.empty((MAX_TANGENTS, m))
     gf = FP[e[C_G0]:]
     g, k = frame(e[C_GKIND], idx, gf, q, a, w)
     frk = e[C_FRKIND]
@@ -388,16 +403,17 @@ def _contact(e, mode, idx, FP, q, v, z, zdot, f, pw, jac, dq, dv, df_dz, dz_dq, 
     fs = interp(FP[e[C_SC0]:], p)
     mu = FP[fr]
     mu_n = mu * N * fs
-    vt = np.zeros(k)
+    vt = scratch[:k]
+    vt[:] = 0.0
     for i in range(k):
         for j in range(m):
             vt[i] += w[i, j] * v[idx[j]]
     if ep:
         _elastic_plastic(zs, k, idx, m, z, zdot, w, vt, mu, mu_n, c * fs * dn_dp,
                          c * fs * dn_dpdot, a, FP[fr + 2], FP[fr + 3], FP[fr + 4], f, pw, jac,
-                         dq, dv, df_dz, dz_dq, dz_dv, dz_dz)
+                         dq, dv, df_dz, dz_dq, dz_dv, dz_dz, scratch[k:])
         return
-    phi = np.empty(k)
+    phi = scratch[k:2 * k]
     dphi = np.empty((k, k))
     friction_factor(vt, k, FP[fr + 1], phi, dphi)
     wphi = np.zeros(m)
@@ -427,6 +443,12 @@ def evaluate(t, q, v, z, modes, act_f, E, IP, FP, active, jac, f, zdot, pw, dq, 
     its Jacobians to dq = df/dq, dv = df/dv, df_dz, dz_dq, dz_dv, dz_dz. ``modes``: the
     friction mode of each element (MODE_GAP: from the sign of its gap); ``act_f``: the
     actuators' forces at t (by element)."""
+    m_max = 1
+    for i in range(E.shape[0]):
+        m_max = max(m_max, E[i, C_M])
+    a = np.empty(m_max)
+    w = np.empty((MAX_TANGENTS, m_max))
+    scratch = np.empty(4 * MAX_TANGENTS)
     for i in range(E.shape[0]):
         if not active[i]:
             continue
@@ -436,7 +458,7 @@ def evaluate(t, q, v, z, modes, act_f, E, IP, FP, active, jac, f, zdot, pw, dq, 
         kind = e[C_TYPE]
         if kind == CONTACT:
             _contact(e, modes[i], idx, FP, q, v, z, zdot, f, pw, jac, dq, dv, df_dz, dz_dq,
-                     dz_dv, dz_dz)
+                     dz_dv, dz_dz, a, w, scratch)
             continue
         if kind == ACTUATOR:
             F = act_f[i]

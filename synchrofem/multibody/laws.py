@@ -189,7 +189,7 @@ class PiecewiseLinear:
         return np.concatenate([[len(self.x)], self.x, self.y]).astype(float)
 
     def __call__(self, x: float) -> float:
-        return float(np.interp(x, self.x, self.y))
+        return float(kernel.interp(self.packed, float(x)))
 
 
 @dataclass(frozen=True)

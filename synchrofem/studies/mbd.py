@@ -32,7 +32,13 @@ from synchrofem.errors import InputError
 from synchrofem.mechanism import plot as mplot
 from synchrofem.mechanism.dof import report as dof_report
 from synchrofem.mechanism.flexible import cone_laws, pressure_profile
-from synchrofem.mechanism.params import BODIES, TOLERANCES, from_catalog, shift_gaps
+from synchrofem.mechanism.params import (
+    BODIES,
+    FLEXIBLE_PARTS,
+    TOLERANCES,
+    from_catalog,
+    shift_gaps,
+)
 from synchrofem.mechanism.solve import run as run_mechanism
 from synchrofem.mechanism.vtk import MAX_FRAMES, write_series
 from synchrofem.progress import Progress
@@ -83,22 +89,34 @@ SCHEMA = Schema({
     "tangential_stiffness_ratios": Field(list, unique=True,
                                          items=Field(float, low=KT_RATIO[0], high=KT_RATIO[1])),
     "submodel_reference": Field(list, unique=True, items=Field(str, choices=catalog.names)),
+    "flexible_parts": Field(dict, keys=Field(str, choices=catalog.names),
+                            values=_list(FLEXIBLE_PARTS),
+                            help="synchronizer -> parts also reduced (superelements) in an "
+                                 "extra case with flexible cones"),
     "frames": Field(int, low=0, high=MAX_FRAMES, help="ParaView frames of the SC-74 rigid run"),
     "workers": Field(int, low=1, high=MAX_WORKERS, help="cases run in parallel (processes)"),
 })
 
 
 def _label(syn, bodies, tol, variant=None, gaps="mesh") -> str:
-    tag = "" if variant is None else f"_{variant[0]}{variant[1]:g}"
+    if variant is None:
+        tag = ""
+    elif variant[0] == "parts":
+        tag = "_parts-" + "+".join(variant[1])
+    else:
+        tag = f"_{variant[0]}{variant[1]:g}"
     return f"{syn}_{bodies}_{tol}" + tag + ("" if gaps == "mesh" else f"_{gaps}gaps")
 
 
 def _variant_fields(variant) -> dict:
     """Parameter overrides of a friction-convergence case: ("eps", v) the regularized law at
-    velocity scale v, ("kt", r) the elastic-plastic law at tangential stiffness ratio r."""
+    velocity scale v, ("kt", r) the elastic-plastic law at tangential stiffness ratio r; of a
+    flexible-parts case: ("parts", names) those parts as superelements."""
     if variant is None:
         return {}
     kind, value = variant
+    if kind == "parts":
+        return {"flexible_parts": tuple(value)}
     if kind == "eps":
         return {"friction_law": "regularized", "friction_eps_m_s": value}
     return {"tangential_stiffness_ratio": value}
@@ -121,6 +139,11 @@ def _cases(config: dict) -> list[tuple]:
         cases.append((ts, "rigid", "nominal", ("eps", float(eps)), "mesh"))
     for r in config.get("tangential_stiffness_ratios", KT_RATIOS):
         cases.append((ts, "rigid", "nominal", ("kt", float(r)), "mesh"))
+    for s, parts in config.get("flexible_parts", {}).items():
+        if "clutch_body" in parts and from_catalog(s).clutch_body_side != "output":
+            raise InputError(f"flexible_parts.{s}", "clutch_body: its cone is keyed to the "
+                             "input side (docs/mbd.md, 'Flexible parts'); leave it out")
+        cases.append((s, "flexible", "nominal", ("parts", tuple(parts)), "mesh"))
     for s, b, t, _, g in cases:
         if b not in BODIES or t not in TOLERANCES or g not in GAPS:
             raise InputError("cases", f"unknown bodies {b!r}, tolerance {t!r} or gaps {g!r}")
@@ -192,13 +215,15 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
         if "MBD" not in source or n not in names:
             continue
         for (s, b, t, eps, g), r in results.items():
-            if s != n or eps is not None:
+            if s != n or (eps is not None and eps[0] != "parts"):
                 continue
             if ("CBR" in source) != (t != "nominal") or (t != "nominal" and t not in source):
                 continue
             if ("flexible" in source) != (b == "flexible"):
                 continue
             ts = r["sync_time_s"]
+            if eps is not None:                      # a flexible-parts case
+                b = "+".join((b, *eps[1]))
             rows.append([n, source, v, b, t, g, r["status"], ts,
                          ts / v - 1.0 if isinstance(ts, float) else math.nan,
                          refs[n]["phase_model_s"], refs[n]["submodel_s"]])
@@ -216,7 +241,8 @@ def run(config: dict, outdir: Path, progress: bool = True) -> dict:
     names_of = {"eps": ("regularized", "friction_eps_m_s"),
                 "kt": ("elastic-plastic", "tangential_stiffness_ratio")}
     conv = [[*names_of[var[0]], var[1], r["sync_time_s"], r["energy_balance_error"]]
-            for (s, b, t, var, g), r in results.items() if var is not None]
+            for (s, b, t, var, g), r in results.items() if var is not None
+            and var[0] in names_of]
     base = results.get((config.get("tolerance_synchronizer", "SC-74"), "rigid", "nominal", None,
                         "mesh"))
     if base is not None:
@@ -275,7 +301,7 @@ def figures(outdir: Path) -> list[Path]:
         made.append(mplot.energy_balance(s, title + f", residual <= "
                                          f"{c['energy_balance_error']:.1e} of the largest term",
                                          outdir / f"energy_{label}.png"))
-        if syn == "SC-74" and not label.endswith("gaps"):
+        if syn == "SC-74" and not label.endswith("gaps") and "_parts-" not in label:
             full = json.loads((outdir / "runs" / f"{label}.json").read_text())
             tol_cases.setdefault(bodies, {})[tol] = s
             tol_fits.setdefault(bodies, {})[tol] = full["f_err"]
