@@ -36,7 +36,8 @@ njit = numba.njit(cache=True, nogil=True)
 # the leaf functions (geometry, laws, tables) are inlined where they are called: a compiled
 # call passing a few arrays costs ~100 ns in reference counting, more than a leaf's
 # arithmetic (measured: a linear gap's frame 115 ns as a call; the right-hand side of SC-74
-# 13 -> 9.8 us). Inlining the element functions too (8.5 us) doubled the compile time.
+# 13 -> 9.8 us). Inlining the element functions too (8.5 us) raised the compile time from
+# 28 to 46 s.
 inline = numba.njit(cache=True, nogil=True, inline="always")
 
 DAMPING_ONSET_M = 1e-6
