@@ -48,7 +48,8 @@ def overrides(args) -> dict:
 def write_outputs(result, out: Path, stem: str, frames: int) -> dict:
     s = result.series
     csv = write_columns(out / f"{stem}.csv", s)
-    title = (f"{result.params.synchronizer} ({result.params.bodies}, {result.params.tolerance}):"
+    bodies = "+".join((result.params.bodies, *result.params.flexible_parts))
+    title = (f"{result.params.synchronizer} ({bodies}, {result.params.tolerance}):"
              f" t_s = {result.sync_time_s:.3f} s")
     files = {"csv": str(csv),
              "speeds_png": str(mplot.speeds_and_travel(s, result.phases, title,

@@ -288,6 +288,8 @@ def figures(outdir: Path) -> list[Path]:
         if "_eps" in label or "_kt" in label:
             continue
         syn, bodies, tol = label.split("_")[:3]
+        if "_parts-" in label:                       # every body reduced: say which
+            bodies = "+".join((bodies, label.split("_parts-", 1)[1]))
         s = mplot.read_series(outdir / "runs" / f"{label}.csv")
         refs = dict(thesis.get(syn, {}))
         ref = summary["reference_models"].get(syn, {})
