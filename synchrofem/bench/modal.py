@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
+import synchrofem.mesh
 from synchrofem import assembly
 from synchrofem.catalog import material
 from synchrofem.fe import ccx, shapes
@@ -96,9 +97,13 @@ print(to_json({**r.summary(), "import_s": t1 - t0, "build_s": t2 - t1, "free_mot
 
 
 def _env() -> dict:
+    """Thread counts for both codes; the mesh cache as an absolute path (its default is relative
+    to the working directory, and every run works in its own folder: without it the case would
+    be meshed again in every run instead of read from the cache warmed by :func:`measure`)."""
     t = str(THREADS)
     return {**os.environ, "OMP_NUM_THREADS": t, "MKL_NUM_THREADS": t,
-            "CCX_NPROC_EQUATION_SOLVER": t, "CCX_NPROC_STIFFNESS": t, "CCX_NPROC_RESULTS": t}
+            "CCX_NPROC_EQUATION_SOLVER": t, "CCX_NPROC_STIFFNESS": t, "CCX_NPROC_RESULTS": t,
+            "SYNCHROFEM_MESH_DIR": str(Path(synchrofem.mesh.MESH_DIR).resolve())}
 
 
 def _timed(cmd, cwd) -> tuple[str, float, float]:

@@ -9,17 +9,24 @@
   (``backend="superlu"``).
 * ARPACK (``scipy.sparse.linalg.eigsh``, mode 3) with that factorization, ``k = n_modes +
   guard`` Ritz pairs (guard vectors: a degenerate pair at the end of the wanted range is
-  resolved and :func:`refine` converges fast), ``ncv = 2k + 1`` and relative Ritz tolerance
-  ``tol = 1e-10`` (ARPACK's own tolerance, on the transformed eigenvalue): the flexible Ritz
-  vectors' accuracy is limited by the shift anyway (see :func:`refine`), which brings every
-  wanted mode to a backward error of 1e-12 or below; machine precision (``tol=0``) costs a
-  quarter more solves for the same final result. Looser is faster but not safe: on the 532k-DOF
-  ring with its rigid motions deflated tol 1e-10 / 1e-6 / 1e-4 took 28 / 23 / 18 solves, but
-  on the SC-74 detent part (a close pair at 121.7 / 121.8 kHz at the end of the wanted range)
-  1e-4 / 1e-6 left backward errors of 1.1e-8 / 5.3e-12 after the refinement's four steps.
-  The shift is negative, ``sigma = -(2 pi shift_hz)^2``: every eigenvalue of a positive
-  semi-definite pencil is >= 0 > sigma, so the modes nearest sigma are exactly the lowest ones,
-  rigid modes included, and ``K - sigma M`` is positive definite even for a free body.
+  resolved and :func:`refine` converges fast), ``ncv = max(2k + 1, 25)`` (:data:`NCV_MIN`) and
+  relative Ritz tolerance ``tol = 1e-10`` (ARPACK's own tolerance, on the transformed
+  eigenvalue): the flexible Ritz vectors' accuracy is limited by the shift anyway (see
+  :func:`refine`), which brings every wanted mode to a backward error of 1e-12 or below; machine
+  precision (``tol=0``) costs a quarter more solves for the same final result. Looser is faster
+  but not safe: on the 532k-DOF ring with its rigid motions deflated tol 1e-10 / 1e-6 / 1e-4
+  took 28 / 23 / 18 solves, but on the SC-74 detent part (a close pair at 121.7 / 121.8 kHz at
+  the end of the wanted range) 1e-4 / 1e-6 left backward errors of 1.1e-8 / 5.3e-12 after the
+  refinement's four steps. The shift is negative, ``sigma = -(2 pi shift_hz)^2``: every
+  eigenvalue of a positive semi-definite pencil is >= 0 > sigma, so the modes nearest sigma are
+  exactly the lowest ones, rigid modes included, and ``K - sigma M`` is positive definite even
+  for a free body.
+* Known null vectors ``Z`` (M-orthonormal, ``deflate``) are projected out of every solve as
+  ``x - Z ((M Z)^T x)`` with ``M Z`` formed once (n x r doubles), instead of a product with
+  ``M`` per projection (two per solve): 0.17 s -> 0.035 s per solve at 532k DOF.
+* ``K`` and ``M`` may be stored as :class:`SymmetricUpper` (upper block triangle, half the
+  memory; :func:`~synchrofem.fe.modal.solve_modal` does so for the reduced pencil of a
+  constrained system): every use here is a product or the upper triangle.
 * Modes are mass-normalized (phi^T M phi = 1). Every mode's normwise backward error
   ``||K phi - lambda M phi|| / ((||K|| + |lambda| ||M||) ||phi||)`` (2-norms; ||K||_2 and
   ||M||_2 are the largest Ritz values of 12 Lanczos steps, which lie below the norm, so the
@@ -152,6 +159,106 @@ def factorize(A: sp.spmatrix, backend: str = "auto", *, indefinite: bool = False
                   {"factor_nnz": lu.L.nnz + lu.U.nnz}), "superlu"
 
 
+class SymmetricUpper(spla.LinearOperator):
+    """A symmetric sparse matrix ``A`` stored as its upper ``b x b`` block triangle with the
+    diagonal blocks halved, ``H`` (CSR: entries ``(i, j)`` with ``j // b >= i // b``;
+    ``b = 1``: the upper triangle with half the diagonal), so that ``A = H + H^T`` (the
+    diagonal blocks of a symmetric matrix are symmetric: ``D / 2 + (D / 2)^T = D``). Half the
+    memory of ``A``, no separate diagonal.
+
+    Products ``A x = H x + H^T x`` (``H^T`` is the CSC view of ``H``: no copy); they equal the
+    full matrix's to rounding, halving and doubling are exact (tests/test_fe_symmetric_upper.py).
+    Used for the reduced pencil ``(T^T K T, T^T M T)`` of a constrained system, of which the
+    eigen-solver needs only products and the upper triangle (:func:`upper_shifted`)."""
+
+    def __init__(self, half: sp.csr_matrix, block: int = 1):
+        n = half.shape[0]
+        b = int(block)
+        if b < 1 or n % b:
+            raise InputError("block", f"must be >= 1 and divide the size {n}, got {block}")
+        super().__init__(dtype=np.dtype(float), shape=half.shape)
+        self.half, self.block = half, b
+
+    @classmethod
+    def from_full(cls, A: sp.spmatrix, block: int = 1,
+                  rows_per_chunk: int = 16383) -> "SymmetricUpper":
+        """``H`` of the symmetric ``A`` (CSR), built in row blocks (no (nnz,) temporaries)."""
+        A = sp.csr_matrix(A)
+        n = A.shape[0]
+        b = int(block) if block and n % int(block) == 0 else 1
+        return cls(_upper_block_triangle(A, b, rows_per_chunk, 0.5), b)
+
+    def upper(self, rows=slice(None), cols=slice(None)) -> sp.csr_matrix:
+        """Rows ``rows`` and columns ``cols`` (slices) of the upper block triangle of ``A``
+        (the diagonal blocks doubled back: exact)."""
+        U = self.half[rows, cols].tocsr()
+        r0 = rows.start or 0
+        c0 = cols.start or 0
+        r = r0 + np.repeat(np.arange(U.shape[0]), np.diff(U.indptr))
+        U.data[r // self.block == (U.indices + c0) // self.block] *= 2.0
+        return U
+
+    @property
+    def nnz_stored(self) -> int:
+        return self.half.nnz
+
+    def frobenius_norm(self) -> float:
+        """||A||_F = sqrt(2 sum_H h^2 + 2 sum_(diagonal blocks) h^2): an entry outside the
+        diagonal blocks appears twice in A, one inside once with twice its stored value."""
+        h = self.half
+        rows = np.repeat(np.arange(h.shape[0]) // self.block, np.diff(h.indptr))
+        d = h.data[rows == h.indices // self.block]
+        return float(np.sqrt(2.0 * (h.data @ h.data) + 2.0 * (d @ d)))
+
+    def toarray(self) -> np.ndarray:
+        return self.full().toarray()
+
+    def full(self) -> sp.csr_matrix:
+        """``A = H + H^T`` as CSR (for SuperLU and small checks)."""
+        return (self.half + self.half.T).tocsr()
+
+    def _matvec(self, x):
+        y = self.half @ x
+        y += self.half.T @ x
+        return y
+
+    _matmat = _matvec
+
+    def _adjoint(self):
+        return self
+
+
+def _upper_block_triangle(A: sp.csr_matrix, b: int, rows: int = 16383,
+                          diagonal_scale: float = 1.0) -> sp.csr_matrix:
+    """Entries of ``A`` with ``j // b >= i // b`` as sorted CSR, those of the diagonal blocks
+    (``j // b == i // b``) times ``diagonal_scale``; ``rows`` rows at a time."""
+    n = A.shape[0]
+    rows = max(b, rows // b * b)
+    data, indices, counts = [], [], []
+    for r0 in range(0, n, rows):
+        r1 = min(n, r0 + rows)
+        S = A[r0:r1]
+        S.sort_indices()
+        local = np.repeat(np.arange(r1 - r0), np.diff(S.indptr))
+        brow = (r0 + local) // b
+        bcol = S.indices // b
+        keep = bcol >= brow
+        d = S.data[keep]
+        if diagonal_scale != 1.0:
+            d[(bcol == brow)[keep]] *= diagonal_scale
+        del bcol, brow
+        data.append(d)
+        indices.append(S.indices[keep])
+        counts.append(np.bincount(local[keep], minlength=r1 - r0))
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.concatenate(counts), out=indptr[1:])
+    itype = np.int32 if max(indptr[-1], n) < np.iinfo(np.int32).max else np.int64
+    U = sp.csr_matrix((np.concatenate(data), np.concatenate(indices).astype(itype, copy=False),
+                       indptr.astype(itype)), shape=A.shape)
+    U.has_sorted_indices = True
+    return U
+
+
 def upper_shifted(K: sp.csr_matrix, M: sp.csr_matrix, sigma: float,
                   rows_per_chunk: int = 16383, block: int | None = BLOCK) -> sp.spmatrix:
     """Upper triangle of the symmetric ``A = K - sigma M``, built in row blocks so that neither
@@ -162,11 +269,25 @@ def upper_shifted(K: sp.csr_matrix, M: sp.csr_matrix, sigma: float,
     entries per nonzero), the result is the upper *block* triangle as ``sp.bsr_matrix``
     (diagonal blocks whole), which PARDISO factorizes with node-level ordering and symbolic
     analysis; otherwise (``block=None``, a DOF count not a multiple of ``block``, or the
-    pattern of a constrained system with partly eliminated nodes) CSR with the diagonal."""
+    pattern of a constrained system with partly eliminated nodes) CSR with the diagonal.
+    ``K`` and ``M`` may be full CSR or both :class:`SymmetricUpper` (their stored triangles
+    are read)."""
     n = K.shape[0]
     b = block if block and block > 1 and n % block == 0 else 1
+    if isinstance(K, SymmetricUpper) or isinstance(M, SymmetricUpper):
+        if not (isinstance(K, SymmetricUpper) and isinstance(M, SymmetricUpper)):
+            raise InputError("M", "K and M must both be full or both SymmetricUpper")
+        # the stored triangles hold whole diagonal blocks of their own block size only
+        b = b if K.block == M.block == b else 1
     U = _upper(K, M, sigma, max(b, rows_per_chunk // b * b), b)
     return U if U is not None else _upper(K, M, sigma, rows_per_chunk, 1)
+
+
+def _rows_from(A, r0: int, r1: int):
+    """Rows r0..r1, columns r0.. of ``A`` (of its upper block triangle for SymmetricUpper)."""
+    if isinstance(A, SymmetricUpper):
+        return A.upper(slice(r0, r1), slice(r0, None))
+    return A[r0:r1, r0:]
 
 
 def _upper(K, M, sigma, rows: int, b: int):
@@ -177,7 +298,9 @@ def _upper(K, M, sigma, rows: int, b: int):
     stored = nonzero = 0
     for r0 in range(0, n, rows):
         r1 = min(n, r0 + rows)
-        A = (K[r0:r1] - sigma * M[r0:r1]).tocsr()
+        # columns from r0 on only: the upper (block) triangle of rows r0..r1 lies there, and
+        # most of the lower triangle does not (half the subtraction and block conversion)
+        A = (_rows_from(K, r0, r1) - sigma * _rows_from(M, r0, r1)).tocsr()
         if b > 1:
             nonzero += A.nnz
             A = A.tobsr(blocksize=(b, b))
@@ -185,11 +308,11 @@ def _upper(K, M, sigma, rows: int, b: int):
             if stored > BLOCK_FILL * max(nonzero, 1):
                 return None
         A.sort_indices()
-        brow = np.repeat(np.arange(r0 // b, r1 // b), np.diff(A.indptr))
-        keep = A.indices >= brow
+        brow = np.repeat(np.arange(0, (r1 - r0) // b), np.diff(A.indptr))
+        keep = A.indices >= brow                  # column and row blocks both from r0
         data.append(A.data[keep])
-        indices.append(A.indices[keep])
-        counts.append(np.bincount(brow[keep] - r0 // b, minlength=(r1 - r0) // b))
+        indices.append(A.indices[keep] + A.indices.dtype.type(r0 // b))   # < n // b: fits
+        counts.append(np.bincount(brow[keep], minlength=(r1 - r0) // b))
     indptr = np.zeros(n // b + 1, dtype=np.int64)
     np.cumsum(np.concatenate(counts), out=indptr[1:])
     itype = np.int32 if indptr[-1] < np.iinfo(np.int32).max else np.int64
@@ -364,7 +487,11 @@ def refine(K, M, solve, lam, phi, norm_K, norm_M, target: float = 1e-12, steps: 
     LOBPCG): modes next to the first unwanted one then converge in 2-3 steps instead of
     stalling near 1e-12. Sparse products take a few columns at a time; the largest arrays are
     the input ``phi`` (normalized only inside the basis, never copied on its own), the basis
-    (n x (k + 2 bad)) and the block solve's right-hand sides and solutions (n x bad)."""
+    (n x (k + 2 bad)) and the block solve's right-hand sides and solutions (n x bad). ``phi``
+    may be handed over as a one-element list, which is emptied: with no reference left in the
+    caller the input's memory is freed once the first basis holds it."""
+    if isinstance(phi, list):
+        phi = phi.pop()
     k = phi.shape[1]
     n_check = max(1, k - 2) if n_check is None else min(n_check, k)
     scale = _mass_scale(M, phi)            # mass normalization, applied when phi is copied
@@ -388,6 +515,12 @@ def refine(K, M, solve, lam, phi, norm_K, norm_M, target: float = 1e-12, steps: 
         eta = backward_errors(K, M, lam, phi, norm_K, norm_M)
     return lam, (phi if scale is None else phi * scale[None, :]), eta
 
+
+# Lanczos vectors at least: on the 532k-DOF ring (8 Ritz pairs, rigid motions deflated)
+# ncv = 17 / 21 / 25 / 29 / 33 took 28 / 29 / 26 / 30 / 34 solves to tol 1e-10 - with 25 ARPACK
+# converges within its first Lanczos run, with fewer it restarts (synchrofem/bench/modal.py);
+# the cost is (NCV_MIN - 2k - 1) n doubles more for so few pairs
+NCV_MIN = 25
 
 NULL_RTOL = 1e-9     # a deflation vector must satisfy ||K z|| <= NULL_RTOL ||K|| ||z||
 
@@ -421,12 +554,23 @@ def _deflation(K, M, Y, norm_K: float) -> tuple[np.ndarray, np.ndarray]:
     return Z @ Q, w
 
 
+def _operand(A):
+    """A :class:`SymmetricUpper` as it is, anything else as CSR."""
+    return A if isinstance(A, SymmetricUpper) else sp.csr_matrix(A)
+
+
+def _full(A) -> sp.csr_matrix:
+    return A.full() if isinstance(A, SymmetricUpper) else A
+
+
 def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: float = 1.0,
                 band_hz: tuple[float, float] | None = None, backend: str = "auto",
                 rigid_rtol: float = 1e-12, seed: int = 0, guard: int | None = None,
                 ncv: int | None = None, tol: float = 1e-10,
                 deflate: np.ndarray | None = None) -> EigenSolution:
-    """Lowest ``n_modes`` modes (or all modes with frequency in ``band_hz``).
+    """Lowest ``n_modes`` modes (or all modes with frequency in ``band_hz``). ``K`` and ``M``:
+    sparse matrices or both :class:`SymmetricUpper` (half the memory; the same modes to
+    rounding).
 
     ``deflate`` (n, r): known null vectors of K (rigid motions, K z = 0; checked: a column with
     ||K z|| > 1e-9 ||K|| ||z|| is an InputError). They are M-orthonormalized and counted
@@ -439,10 +583,11 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
     ``guard`` extra Ritz pairs (default 2 with PARDISO; ``max(4, n_modes // 2)`` with SuperLU,
     whose slightly nonsymmetric LU solves leave ARPACK's flexible Ritz vectors less accurate,
     so :func:`refine` needs a larger gap to the first unwanted mode), ARPACK's ``ncv``
-    (default ``2 (n_modes + guard) + 1``) and relative tolerance ``tol`` are tuning knobs; the
-    results do not depend on them beyond rounding. ``factor_info`` records the factorization
-    (:func:`factorize`), ``ritz_pairs``, ``ncv``, ``arpack_solves`` (operator applications)
-    and ``refine_solves`` (right-hand sides solved by :func:`refine`)."""
+    (default ``max(2 k + 1, NCV_MIN)`` for ``k`` Ritz pairs) and relative tolerance ``tol``
+    are tuning knobs; the results do not depend on them beyond rounding. ``factor_info``
+    records the factorization (:func:`factorize`), ``ritz_pairs``, ``ncv``, ``arpack_solves``
+    (operator applications) and ``refine_solves`` (right-hand sides solved by
+    :func:`refine`)."""
     n = K.shape[0]
     if int(n_modes) < 1:
         raise InputError("modes", f"must be >= 1, got {n_modes}")
@@ -451,8 +596,7 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
     if not tol >= 0:
         raise InputError("tol", f"must be >= 0, got {tol}")
     t0 = time.perf_counter()
-    K = sp.csr_matrix(K)
-    M = sp.csr_matrix(M)
+    K, M = _operand(K), _operand(M)
     if deflate is not None and band_hz is not None:
         raise InputError("deflate", "is not available with band_hz")
     lo_hz = band_hz[0] if band_hz else 0.0
@@ -468,7 +612,7 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         if backend == "pardiso":      # upper (block) triangle only, never the full K - sigma M
             A = upper_shifted(K, M, sigma)
         else:
-            A = (K - sigma * M).tocsr()
+            A = (_full(K) - sigma * _full(M)).tocsr()
         t_shift = time.perf_counter()
         heap.release()                # before the factorization sets the peak
         solve, used = factorize(A, backend, indefinite=sigma > 0)
@@ -477,6 +621,8 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
     t1 = time.perf_counter()
     calls = {"arpack": 0, "refine": 0}
     Z, lam_z = _deflation(K, M, deflate, nk)
+    deflate = None                # Z (or the given array itself): freed with Z below
+    MZ = _mprod(M, Z)     # P x = x - Z (MZ)^T x: no product with M per projection
 
     def op_solve(b):
         calls["arpack"] += 1
@@ -484,7 +630,7 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         # twice: the solve amplifies the null directions by (lambda - sigma) / -sigma (up to
         # 1e8), so one projection leaves their rounding in x
         for _ in range(2 if Z.shape[1] else 0):
-            x -= Z @ (Z.T @ (M @ x))
+            x -= Z @ (MZ.T @ x)
         return x
 
     def block_solve(b):
@@ -492,16 +638,17 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         return solve(b)
 
     op = spla.LinearOperator((n, n), matvec=op_solve, dtype=float)
+    heap.release()                # the deflation check's temporaries, before ARPACK's peak
     v0 = np.random.default_rng(seed).standard_normal(n)
     r = Z.shape[1]
     if r:
-        v0 -= Z @ (Z.T @ (M @ v0))
+        v0 -= Z @ (MZ.T @ v0)
     want = min(int(n_modes), n - 2)
     if guard is None:
         guard = 2 if used == "pardiso" else max(4, want // 2)
     k = min(max(want - r, 1) + int(guard), n - 2 - r)
     while True:
-        nv = min(n - 1, int(ncv) if ncv else 2 * k + 1)
+        nv = min(n - 1, int(ncv) if ncv else max(2 * k + 1, NCV_MIN))
         if nv <= k:
             raise InputError("ncv", f"must exceed the number of Ritz pairs {k}, got {ncv}")
         with blas_threads(1):     # ARPACK's BLAS-2 calls between the (multi-threaded) solves
@@ -514,8 +661,9 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
                 phi[r0:r0 + 65536] = phi[r0:r0 + 65536][:, order]
         if r:                     # the deflated null vectors first, the rest M-orthogonal
             for _ in range(2):
-                phi -= Z @ (Z.T @ _mprod(M, phi))
+                phi -= Z @ (MZ.T @ phi)
             phi *= _mass_scale(M, phi)[None, :]
+            del MZ
             lam, phi = np.concatenate([lam_z, lam]), np.hstack([Z, phi])
             del Z                 # (the operator is not called again): memory for the peak
         if band_hz is None or lam[-1] >= (2 * np.pi * band_hz[1]) ** 2 or k >= n - 2:
@@ -531,7 +679,8 @@ def solve_eigen(K: sp.spmatrix, M: sp.spmatrix, n_modes: int = 10, *, shift_hz: 
         n_check = phi.shape[1]
     if phi.shape[1]:
         with blas_threads(1):
-            lam, phi, eta = refine(K, M, block_solve, lam, phi, nk, nm, n_check=n_check)
+            handed, phi = [phi], None     # no reference kept here: freed inside refine
+            lam, phi, eta = refine(K, M, block_solve, lam, handed, nk, nm, n_check=n_check)
     else:
         eta = np.zeros(0)
     solve.free()

@@ -24,7 +24,8 @@ import numpy as np
 import scipy.linalg as sla
 
 from synchrofem.errors import InputError
-from synchrofem.fe.eigen import solve_eigen
+from synchrofem.fe import heap
+from synchrofem.fe.eigen import BLOCK, SymmetricUpper, solve_eigen
 from synchrofem.fe.system import System
 from synchrofem.store import atomic_write_bytes
 
@@ -130,17 +131,24 @@ def solve_modal(system: System, n_modes: int = 10, *, origin=None, deflate_rigid
     count among the ``n_modes``); rigid modes it does not know (a mechanism) are still found."""
     t0 = time.perf_counter()
     Kr, Mr = system.reduced()
+    if Kr is not system.K:
+        # new matrices (constraints eliminated): only their upper block triangles are kept,
+        # half their memory at the solver's peak (the full K and M stay with the system)
+        Kr = SymmetricUpper.from_full(Kr, BLOCK)
+        Mr = SymmetricUpper.from_full(Mr, BLOCK)
+        heap.release()
     if deflate_rigid and eigen_kw.get("band_hz") is None:
         eigen_kw["deflate"] = system.rigid_null_vectors(groups, Kr, Mr)
     t1 = time.perf_counter()
-    sol = solve_eigen(Kr, Mr, n_modes, **eigen_kw)
+    # handed over, not kept here: solve_eigen frees the deflation basis before its refinement
+    sol = solve_eigen(Kr, Mr, n_modes, deflate=eigen_kw.pop("deflate", None), **eigen_kw)
     return _result(system, sol.eigenvalues, sol.modes, sol.backward_errors, sol.rigid,
                    sol.backend, {"reduction_s": t1 - t0, **sol.timings_s}, origin)
 
 
 def _result(system: System, lam, modes_reduced, eta, rigid, backend, timings, origin
             ) -> ModalResult:
-    phi = system.T @ modes_reduced
+    phi = modes_reduced if system.eliminates_nothing else system.T @ modes_reduced
     origin = centre_of_mass(system) if origin is None else np.asarray(origin, float)
     R = system.rigid_body_vectors(origin)
     MR = system.M @ R

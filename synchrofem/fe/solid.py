@@ -125,7 +125,7 @@ def _skfem_mesh(points: np.ndarray, conn: np.ndarray, order: int):
     m1 = MeshTet1(p, t)
     if order == 1:
         return m1, verts
-    m2 = MeshTet2.from_mesh(m1)
+    m2 = MeshTet2.from_mesh(m1)     # same connectivity t as m1: the same edges
     # mid-edge node of every (corner, corner) pair in the mesh's own numbering
     a = conn[:, TETRA10_EDGES[:, 0]].ravel()
     b = conn[:, TETRA10_EDGES[:, 1]].ravel()
@@ -134,7 +134,8 @@ def _skfem_mesh(points: np.ndarray, conn: np.ndarray, order: int):
     keys = np.minimum(a, b) * n + np.maximum(a, b)
     keys, first = np.unique(keys, return_index=True)
     mid = mid[first]
-    ea, eb = verts[m2.edges[0]], verts[m2.edges[1]]
+    edges = m1.edges
+    ea, eb = verts[edges[0]], verts[edges[1]]
     ekeys = np.minimum(ea, eb) * n + np.maximum(ea, eb)
     pos = np.searchsorted(keys, ekeys)
     if np.any(pos >= len(keys)) or np.any(keys[np.minimum(pos, len(keys) - 1)] != ekeys):
@@ -145,7 +146,20 @@ def _skfem_mesh(points: np.ndarray, conn: np.ndarray, order: int):
     doflocs[:, nv:nv + len(edge_nodes)] = points[edge_nodes].T
     # re-run the constructor with the curved mid-edge positions
     m2 = MeshTet2(np.ascontiguousarray(doflocs), np.ascontiguousarray(m2.t))
+    _share_edges(m1, m2)
     return m2, np.concatenate([verts, edge_nodes])
+
+
+def _share_edges(source, target) -> None:
+    """Give ``target`` the edge tables scikit-fem built for ``source`` (same connectivity
+    ``t``): its ``edges`` / ``t2e`` are computed from ``t`` alone (``Mesh.build_entities``),
+    and building them again costs 0.5 s per call at 532k DOF. Only when ``t`` is equal;
+    where the cache attributes are absent (another scikit-fem) the target builds its own."""
+    if not np.array_equal(source.t, target.t):
+        return
+    for name in ("_edges", "_t2e"):
+        if name in vars(source):
+            setattr(target, name, vars(source)[name])
 
 
 def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "part:",
@@ -178,21 +192,24 @@ def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "pa
     lam_mu = np.array([lame(mats[k]) for k in names])
     rho = np.array([float(mats[k].density_kg_m3) for k in names])
     t1 = time.perf_counter()
-    dofs = Dofs(skm, elem)
     kb = None
     if kernel == "numpy":
-        sdofs = Dofs(skm, scalar).element_dofs.T                  # (E, nb) scalar nodes
+        sd = Dofs(skm, scalar)
+        sdofs = sd.element_dofs.T                  # (E, nb) scalar nodes
         # scikit-fem numbers vector DOFs 3 * scalar node + component, node-major per element
-        expect = (3 * sdofs[:, :, None] + np.arange(3)).reshape(len(sdofs), -1)
-        if not np.array_equal(dofs.element_dofs.T, expect):  # pragma: no cover - skfem change
+        if not _vector_numbering(order):        # pragma: no cover - skfem change
             raise RuntimeError("unexpected scikit-fem vector DOF numbering; use kernel='skfem'")
-        del expect
+        nodal = 3 * sd.nodal_dofs[0][None, :] + np.arange(3)[:, None]
+        edge = 3 * sd.edge_dofs[0][None, :] + np.arange(3)[:, None] if order == 2 else None
+        del sd
         t2 = time.perf_counter()
         K, M = tetasm.assemble(skm.doflocs.T, sdofs, scalar, lam_mu[epart, 0], lam_mu[epart, 1],
                                rho[epart], stiffness_order=2 * (order - 1),
                                mass_order=2 * order)
         t3 = t4 = time.perf_counter()
     else:
+        dofs = Dofs(skm, elem)
+        nodal, edge = dofs.nodal_dofs, dofs.edge_dofs
         kb = Basis(skm, elem, intorder=2 * (order - 1))
         mb = Basis(skm, elem, intorder=2 * order)
         nq_k, nq_m = kb.X.shape[-1], mb.X.shape[-1]
@@ -205,12 +222,11 @@ def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "pa
         M = asm(mass, mb, rho=rr).tocsr()
         t4 = time.perf_counter()
     # global DOF of node component c: scalar dof s -> vector dofs
-    nd = dofs.nodal_dofs  # (3, n_vertices)
     vec = np.empty((len(node_of_sdof), 3), dtype=np.int64)
-    nv = nd.shape[1]
-    vec[:nv] = nd.T
+    nv = nodal.shape[1]       # (3, n_vertices)
+    vec[:nv] = nodal.T
     if order == 2:
-        vec[nv:] = dofs.edge_dofs.T
+        vec[nv:] = edge.T
     dof_of_node = np.full((len(points), 3), -1, dtype=np.int64)
     dof_of_node[node_of_sdof] = vec
     part_nodes = {k: np.unique(conn[epart == i]) for i, k in enumerate(names)}
@@ -219,6 +235,23 @@ def solid_model(mesh: meshio.Mesh, materials: Mapping, *, part_prefix: str = "pa
     timings["assembly_s"] = time.perf_counter() - t0
     return SolidModel(points, order, dof_of_node, epart, names, mats, part_nodes, K, M,
                       timings, kb)
+
+
+def _vector_numbering(order: int) -> bool:
+    """Does scikit-fem number the vector DOFs of a mesh ``3 s + c`` (scalar DOF s, component
+    c, node-major per element), as :mod:`synchrofem.fe.tetasm` assumes? Checked on a one-
+    element mesh (the numbering depends on the element, not on the mesh)."""
+    m = MeshTet1(np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]]),
+                 np.array([[0], [1], [2], [3]]))
+    m = MeshTet2.from_mesh(m) if order == 2 else m
+    scalar = ElementTetP2() if order == 2 else ElementTetP1()
+    sd, vd = Dofs(m, scalar), Dofs(m, ElementVector(scalar))
+    s = sd.element_dofs.T
+    ok = np.array_equal(vd.element_dofs.T, (3 * s[:, :, None] + np.arange(3)).reshape(len(s), -1))
+    ok &= np.array_equal(vd.nodal_dofs, 3 * sd.nodal_dofs[0][None, :] + np.arange(3)[:, None])
+    if order == 2:
+        ok &= np.array_equal(vd.edge_dofs, 3 * sd.edge_dofs[0][None, :] + np.arange(3)[:, None])
+    return bool(ok)
 
 
 _MESHIO_FORMATS = {".msh": "gmsh", ".vtu": "vtu", ".vtk": "vtk", ".xdmf": "xdmf"}

@@ -76,9 +76,14 @@ class System:
     def nfree(self) -> int:
         return self.T.shape[1]
 
-    def reduced(self):
+    @property
+    def eliminates_nothing(self) -> bool:
+        """True when ``T`` is the identity (no constraints): reduced = full."""
         n, m = self.T.shape
-        if n == m and self.T.nnz == n and np.all(self.T.diagonal() == 1.0):
+        return n == m and self.T.nnz == n and bool(np.all(self.T.diagonal() == 1.0))
+
+    def reduced(self):
+        if self.eliminates_nothing:
             return self.K, self.M  # nothing eliminated: no copies (assembled symmetric)
         K = (self.T.T @ self.K @ self.T).tocsr()
         M = (self.T.T @ self.M @ self.T).tocsr()
@@ -115,15 +120,18 @@ class System:
         sets.append(list(range(len(names))))
         scale = None
         if K_reduced is not None:
-            scale = float(np.sqrt(np.sum(K_reduced.data ** 2) / K_reduced.shape[0]))
+            scale = _frobenius_norm(K_reduced) / np.sqrt(K_reduced.shape[0])
         kept = []
         unique = dict.fromkeys(tuple(sorted(i)) for i in sets if i)
         R_all = self.rigid_body_vectors()
+        identity = self.eliminates_nothing
         for idx in unique:                          # six columns at a time (n x 6 temporaries)
             R = R_all * np.isin(self.dof_body, idx)[:, None]
-            Q = R[free]
+            Q = R if identity else R[free]
             top = np.abs(R).max(axis=0)
-            ok = (top > 0) & (np.abs(self.T @ Q - R).max(axis=0) <= rtol * top.clip(1e-300))
+            ok = top > 0
+            if not identity:                        # T Q = R exactly when T = I
+                ok &= np.abs(self.T @ Q - R).max(axis=0) <= rtol * top.clip(1e-300)
             if scale is not None and ok.any():
                 res = np.linalg.norm(K_reduced @ Q, axis=0)
                 ok &= res <= rtol * scale * np.linalg.norm(Q, axis=0)
@@ -131,8 +139,12 @@ class System:
         Q = np.hstack(kept) if kept else np.zeros((len(free), 0))
         if M_reduced is None or not Q.shape[1]:
             return Q
-        Q /= np.sqrt(np.einsum("ij,ij->j", Q, M_reduced @ Q))[None, :]
-        w, V = np.linalg.eigh(Q.T @ (M_reduced @ Q))
+        MQ = M_reduced @ Q
+        scale = 1.0 / np.sqrt(np.einsum("ij,ij->j", Q, MQ))
+        Q *= scale[None, :]
+        MQ *= scale[None, :]
+        w, V = np.linalg.eigh(Q.T @ MQ)
+        del MQ
         use = w > 1e-12 * w.max()
         return Q @ (V[:, use] / np.sqrt(w[use]))
 
@@ -140,6 +152,15 @@ class System:
         """(n, 6) unit translations x, y, z and unit rotations about x, y, z through origin."""
         sel = None if body is None else (self.dof_body == body)
         return rigid_body_modes(self.dof_xyz, self.dof_kind, origin, sel)
+
+
+def _frobenius_norm(A) -> float:
+    """||A||_F of a sparse matrix (or of an operator with ``frobenius_norm()``, e.g.
+    :class:`~synchrofem.fe.eigen.SymmetricUpper`), without a temporary of its entries."""
+    if hasattr(A, "frobenius_norm"):
+        return float(A.frobenius_norm())
+    d = A.data
+    return float(np.sqrt(d @ d))
 
 
 def rigid_body_modes(dof_xyz, dof_kind, origin=(0.0, 0.0, 0.0), select=None) -> np.ndarray:
