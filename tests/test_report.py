@@ -16,7 +16,7 @@ import pytest
 from synchrofem import reference
 from synchrofem.cli import main
 from synchrofem.plotting import plt
-from synchrofem.report import collect, figure_map, html, registry
+from synchrofem.report import collect, figure_map, html, numbers, registry
 from synchrofem.report.numbers import pct, rel
 from synchrofem.store import atomic_savefig
 from synchrofem.studies import make_figures, run_study
@@ -270,3 +270,24 @@ def test_report_renders_in_headless_chromium_with_every_image(root, tmp_path):
                    .replace("</body>", CHECK + "</body>"))
     got = _render(bad, tmp_path / "profile2")
     assert got["broken"] == "img/missing.png"
+
+
+def test_paired_maxima_reports_ties_instead_of_a_roundoff_winner(tmp_path):
+    """Maxima equal to 1e-6 (a floating sleeve's drift, the same in every shaft
+    configuration) are a tie, not a critical case picked by roundoff; tied groups rank by
+    name."""
+    folder = tmp_path / "study"
+    folder.mkdir()
+    rows = ["syn,shafts,thesis,ours",
+            "A,s1,5,100.0", "A,s2,9,100.00000001", "A,s3,1,50",
+            "B,s1,7,10", "B,s2,3,20",
+            "C,s1,2,100.00000002", "C,s2,1,3"]
+    (folder / "t.csv").write_text("\n".join(rows) + "\n")
+    r = numbers.paired_maxima(tmp_path, "study", "t.csv", ("syn",), "shafts",
+                              ("thesis", "ours"))
+    by = {row[0]: row for row in r.rows}
+    assert by["A"][-1] == "tie" and by["A"][4] == "s1/s2"
+    assert by["B"][-1] == "no" and by["B"][4] == "s2"
+    assert by["C"][-1] == "yes"
+    assert "1 with the maximum reached by several shafts" in r.summary
+    assert "synchrofem A > C > B" in r.summary and "ordered by name" in r.summary

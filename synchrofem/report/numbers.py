@@ -512,6 +512,20 @@ def paired(root: Path, study_folder: str, pattern: str, keys: tuple[str, ...],
     return Numbers(head, tuple(out), f"{len(out)} cases: {summ}")
 
 
+TIE_RTOL = 1e-6      # maxima this close are a tie (e.g. a floating sleeve's drift, which no
+                     # shaft configuration changes, equal to 7 digits in every configuration)
+
+
+def _arg_max(rows, column: str, over: str) -> tuple[float, tuple[str, ...]]:
+    """The largest value of ``column`` and every ``over`` value reaching it to
+    :data:`TIE_RTOL` (in the rows' order)."""
+    values = [_float(r[column]) for r in rows]
+    top = max(values)
+    at = tuple(dict.fromkeys(r[over] for r, v in zip(rows, values)
+                             if v >= top - TIE_RTOL * abs(top)))
+    return top, at
+
+
 def paired_maxima(root: Path, study_folder: str, pattern: str, group: tuple[str, ...],
                   over: str, pair: tuple[str, str], where: dict | None = None) -> Numbers | None:
     """Per group (e.g. synchronizer, backlash), the largest thesis value and the largest
@@ -529,16 +543,34 @@ def paired_maxima(root: Path, study_folder: str, pattern: str, group: tuple[str,
         groups.setdefault(tuple(r[k] for k in group), []).append(r)
     out = []
     for key, rs in groups.items():
-        ta = max(rs, key=lambda r: _float(r[a]))
-        sa = max(rs, key=lambda r: _float(r[b]))
-        out.append((*key, g(_float(ta[a]), 4), ta[over], g(_float(sa[b]), 4), sa[over],
-                    "yes" if ta[over] == sa[over] else "no"))
-    rank_t = [r[:len(group)] for r in sorted(out, key=lambda r: -_float(r[len(group)]))]
-    rank_s = [r[:len(group)] for r in sorted(out, key=lambda r: -_float(r[len(group) + 2]))]
+        ta, t_at = _arg_max(rs, a, over)
+        sa, s_at = _arg_max(rs, b, over)
+        same = "tie" if len(t_at) > 1 or len(s_at) > 1 else (
+            "yes" if t_at == s_at else "no")
+        out.append((*key, g(ta, 4), "/".join(t_at), g(sa, 4), "/".join(s_at), same))
+    ties = sum(r[-1] == "tie" for r in out)
+
+    def ranked(col):
+        """Groups by decreasing maximum; maxima equal to TIE_RTOL are a tie, ordered by the
+        group's name (not by roundoff); also whether any tie occurred."""
+        order = sorted(out, key=lambda r: -_float(r[col]))
+        tops = [_float(r[col]) for r in order]
+        tied = any(abs(x - y) <= TIE_RTOL * max(abs(x), abs(y)) for x, y in zip(tops, tops[1:]))
+        level = [0]
+        for x, y in zip(tops, tops[1:]):
+            level.append(level[-1] + (abs(x - y) > TIE_RTOL * max(abs(x), abs(y))))
+        return [r[:len(group)] for _, r in sorted(zip(level, order), key=lambda lr: (
+            lr[0], lr[1][:len(group)]))], tied
+
+    rank_t, _ = ranked(len(group))
+    rank_s, tied_groups = ranked(len(group) + 2)
     same = sum(x == y for x, y in zip(rank_t, rank_s))
     return Numbers(tuple(group) + (f"thesis max {a}", f"thesis {over}", f"synchrofem max {b}",
                                    f"synchrofem {over}", f"same {over}"), tuple(out),
                    f"critical {over} agrees in {sum(r[-1] == 'yes' for r in out)} of {len(out)} "
-                   f"groups; ranking of the groups by the maximum: {same} of {len(out)} places "
+                   f"groups" + (f" ({ties} with the maximum reached by several {over} to "
+                                f"{TIE_RTOL:g}: no critical one)" if ties else "")
+                   + f"; ranking of the groups by the maximum: {same} of {len(out)} places "
                    f"agree (thesis {' > '.join('/'.join(k) for k in rank_t)}; synchrofem "
-                   f"{' > '.join('/'.join(k) for k in rank_s)})")
+                   f"{' > '.join('/'.join(k) for k in rank_s)}"
+                   + ("; equal synchrofem maxima ordered by name" if tied_groups else "") + ")")
