@@ -20,9 +20,10 @@ external work).
   :class:`~.laws.Friction` (``stiffness_N_m`` set) the friction force is
   T = -(k_t z + c_t v_t) of the law's state z (:func:`~.laws.elastic_plastic`), an integrated
   state the system allots to the contact (:attr:`Contact.tangent_dim` components, slice ``zs``
-  of :class:`Accumulator` ``z``); while the contact is open (or carries no normal force) z
-  relaxes to zero at the rate 1/tau. Stored energy k_t |z|^2 / 2 (:meth:`Contact.
-  tangential_energy`), dissipated power -T . v_t - d/dt(k_t |z|^2 / 2).
+  of the system's friction states, :attr:`.system.System.friction_slots`); while the contact
+  is open (or carries no normal force) z relaxes to zero at the rate 1/tau. Stored energy
+  k_t |z|^2 / 2 (:meth:`Contact.tangential_energy`), dissipated power
+  -T . v_t - d/dt(k_t |z|^2 / 2).
 
 The energy balance these terms close: d/dt (T + V) = P_ext - D, with T = v^T M v / 2 and V
 the sum of the stored energies (:mod:`.integrate` integrates P_ext and D with the motion).
@@ -65,13 +66,16 @@ class Spring:
     preload_N: float = 0.0
     s0: float = 0.0
 
+    def stretch(self, q) -> float:
+        """s = a . q[idx] + s0."""
+        return float(np.asarray(self.a_loc) @ np.asarray(q)[self.idx]) + self.s0
+
     def energy(self, q) -> float:
-        s = float(np.asarray(self.a_loc) @ np.asarray(q)[self.idx]) + self.s0
+        s = self.stretch(q)
         return 0.5 * self.stiffness_N_m * s * s - self.preload_N * s
 
     def force_N(self, q) -> float:
-        return self.preload_N - self.stiffness_N_m * (
-            float(np.asarray(self.a_loc) @ np.asarray(q)[self.idx]) + self.s0)
+        return self.preload_N - self.stiffness_N_m * self.stretch(q)
 
 
 @dataclass(frozen=True, eq=False)
